@@ -1,0 +1,33 @@
+"""ament_python package setup for squeal_ros."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'squeal_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['data/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+    ],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml'],
+    zip_safe=False,
+    maintainer='squeal_ros developers',
+    maintainer_email='dev@squeal-ros.invalid',
+    description='Online railway curve squeal prediction (frequency-domain model, ROS 2 nodes)',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'squeal-predict = squeal_ros.cli.predict:main',
+            'squeal-paper-benchmark = squeal_ros.cli.paper_benchmark:main',
+        ],
+    },
+)

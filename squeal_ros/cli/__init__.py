@@ -1,0 +1,1 @@
+"""Command-line tools of squeal_ros (no ROS needed)."""

@@ -1,0 +1,204 @@
+"""Flat dotted-name view of the configuration: listing, validation, updates, YAML loading.
+
+Validation lives here and only here; the CLI, the predictor and the ROS parameter callbacks
+all call :func:`validate` / :func:`with_values`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
+
+import yaml
+
+from .schema import FieldSpec, SquealConfig, spec_of
+
+
+class ConfigError(ValueError):
+    """An invalid configuration value: names the parameter, the value and the legal range."""
+
+    def __init__(self, name: str, value: Any, reason: str):
+        self.name = name
+        self.value = value
+        self.reason = reason
+        super().__init__(f'invalid parameter {name} = {value!r}: {reason}')
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    """One configuration parameter in flat form (dotted name, default, type, metadata)."""
+
+    name: str
+    value: Any
+    type: type
+    spec: FieldSpec
+
+
+def _field_type(f) -> type:
+    t = f.type if isinstance(f.type, type) else {'float': float, 'int': int,
+                                                  'str': str, 'bool': bool}[f.type]
+    return t
+
+
+def parameters(config: Optional[SquealConfig] = None) -> List[ParameterInfo]:
+    """All parameters of ``config`` (default: the defaults), in declaration order."""
+    config = SquealConfig() if config is None else config
+    out = []
+    for group in dataclasses.fields(config):
+        sub = getattr(config, group.name)
+        for f in dataclasses.fields(sub):
+            out.append(ParameterInfo(f'{group.name}.{f.name}', getattr(sub, f.name),
+                                     _field_type(f), spec_of(f)))
+    return out
+
+
+_INFO = {p.name: p for p in parameters()}
+
+
+def parameter_info(name: str) -> ParameterInfo:
+    """Metadata of one parameter by dotted name; ConfigError if unknown."""
+    try:
+        return _INFO[name]
+    except KeyError:
+        raise ConfigError(name, None, 'unknown parameter (known groups: '
+                          + ', '.join(sorted({n.split('.')[0] for n in _INFO})) + ')') from None
+
+
+def coerce(name: str, value: Any) -> Any:
+    """Convert ``value`` to the type of parameter ``name`` and check its range."""
+    info = parameter_info(name)
+    spec = info.spec
+    if info.type is str:
+        if not isinstance(value, str):
+            raise ConfigError(name, value, 'expected a string')
+        if spec.choices and value not in spec.choices:
+            raise ConfigError(name, value, 'must be ' + spec.range_text())
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, str):
+            try:
+                value = float(value) if info.type is float else int(value)
+            except ValueError:
+                raise ConfigError(name, value, f'expected a number ({spec.unit})') from None
+        else:
+            raise ConfigError(name, value, f'expected a number ({spec.unit})')
+    if info.type is int:
+        if isinstance(value, float) and not value.is_integer():
+            raise ConfigError(name, value, 'expected an integer')
+        value = int(value)
+    else:
+        value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(name, value, 'must be finite, legal range ' + spec.range_text())
+    lo_bad = spec.low is not None and (value <= spec.low if spec.low_open else value < spec.low)
+    hi_bad = spec.high is not None and value > spec.high
+    if lo_bad or hi_bad:
+        raise ConfigError(name, value, f'out of range {spec.range_text()} {spec.unit}'.rstrip())
+    return value
+
+
+def validate(config: SquealConfig) -> SquealConfig:
+    """Check every field and the cross-field rules; return ``config`` or raise ConfigError."""
+    for p in parameters(config):
+        coerce(p.name, p.value)
+    s = config.solver
+    if s.min_frequency >= s.max_frequency:
+        raise ConfigError('solver.min_frequency', s.min_frequency,
+                          f'must be below solver.max_frequency = {s.max_frequency:g} Hz')
+    if config.wheel.modes_file and not Path(config.wheel.modes_file).is_file():
+        raise ConfigError('wheel.modes_file', config.wheel.modes_file, 'file not found')
+    return config
+
+
+def with_values(config: SquealConfig, values: Mapping[str, Any]) -> SquealConfig:
+    """Return a validated copy of ``config`` with dotted-name ``values`` applied."""
+    groups: Dict[str, Dict[str, Any]] = {}
+    for name, value in values.items():
+        v = coerce(name, value)
+        group, key = name.split('.', 1)
+        groups.setdefault(group, {})[key] = v
+    new = dataclasses.replace(config, **{
+        g: dataclasses.replace(getattr(config, g), **kv) for g, kv in groups.items()})
+    return validate(new)
+
+
+def to_flat_dict(config: SquealConfig) -> Dict[str, Any]:
+    """Dotted name -> value for every parameter."""
+    return {p.name: p.value for p in parameters(config)}
+
+
+def _flatten(prefix: str, tree: Mapping[str, Any], out: Dict[str, Any]) -> None:
+    for k, v in tree.items():
+        name = f'{prefix}.{k}' if prefix else str(k)
+        if isinstance(v, Mapping):
+            _flatten(name, v, out)
+        else:
+            out[name] = v
+
+
+def read_params_file(path: str | Path, node_name: Optional[str] = None) -> Dict[str, Any]:
+    """Read a ROS 2 params file (``node: ros__parameters: {...}``) into dotted names.
+
+    Nested groups and dotted keys are both accepted.  With several node sections, the one
+    named ``node_name`` is used, else the wildcard ``/**``, else the only one present.
+    Keys that are not model parameters (``use_sim_time``, ``qos_overrides``, node-only
+    settings) are returned too; :func:`load_config` ignores the ones it does not know.
+    """
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError('--config', str(path), 'file not found') from None
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError('--config', str(path), f'cannot read YAML: {exc}') from None
+    if not isinstance(doc, Mapping):
+        raise ConfigError('--config', str(path), 'expected a mapping '
+                          '"node_name: ros__parameters: {...}"')
+    sections = {k: v['ros__parameters'] for k, v in doc.items()
+                if isinstance(v, Mapping) and 'ros__parameters' in v}
+    if not sections:
+        raise ConfigError('--config', str(path), 'no "ros__parameters" section found')
+    if node_name is not None and (node_name in sections or '/' + node_name in sections):
+        tree = sections.get(node_name, sections.get('/' + node_name))
+    elif '/**' in sections:
+        tree = sections['/**']
+    elif len(sections) == 1:
+        tree = next(iter(sections.values()))
+    else:
+        raise ConfigError('--config', str(path), 'several node sections '
+                          f'{sorted(sections)}; name the node')
+    if not isinstance(tree, Mapping):
+        raise ConfigError('--config', str(path), 'ros__parameters must be a mapping')
+    flat: Dict[str, Any] = {}
+    _flatten('', tree, flat)
+    return flat
+
+
+def load_config(path: Optional[str | Path] = None, overrides: Iterable[Tuple[str, Any]] = (),
+                node_name: Optional[str] = None, strict: bool = False) -> SquealConfig:
+    """Build a validated configuration from a params file and ``name=value`` overrides.
+
+    Relative ``wheel.modes_file`` paths in the file are resolved against the file's folder.
+    With ``strict``, unknown names in the file are an error (they always are in overrides).
+    """
+    values: Dict[str, Any] = {}
+    if path is not None:
+        for name, value in read_params_file(path, node_name).items():
+            if name in _INFO:
+                values[name] = value
+            elif strict:
+                parameter_info(name)
+        mf = values.get('wheel.modes_file')
+        if isinstance(mf, str) and mf and not Path(mf).is_absolute():
+            candidate = Path(path).parent / mf
+            if candidate.is_file():
+                values['wheel.modes_file'] = str(candidate)
+    for name, value in overrides:
+        info = parameter_info(name)
+        if isinstance(value, str) and info.type is not str:
+            value = value.strip()
+        values[name] = value
+    return with_values(SquealConfig(), values)

@@ -1,0 +1,13 @@
+"""Physics core of squeal_ros: pure numpy/scipy, no ROS.
+
+Model chain (one module each): ``contact`` (Hertz, Mindlin, Kalker) -> ``friction`` and
+``creep`` (falling/constant friction, Shen-Hedrick-Elkins, linearisation) -> ``wheel``
+(modal mobility) + ``track`` (rail mobility) -> ``mobility`` (total contact mobility) ->
+``stability`` (open loop, Nyquist crossings, complex roots) -> ``limit_cycle`` (power
+balance) -> ``radiation`` (sound power); ``predictor`` ties them together with caching.
+"""
+
+from .predictor import Predictor
+from .results import FrictionState, Instability, Kinematics, Prediction
+
+__all__ = ['FrictionState', 'Instability', 'Kinematics', 'Prediction', 'Predictor']

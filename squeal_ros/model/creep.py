@@ -1,0 +1,129 @@
+"""Creep forces: Kalker linear theory saturated by Shen-Hedrick-Elkins, with a friction law.
+
+Sign convention (physics.md 1): the force is exerted by the rail on the wheel; slip velocities
+are wheel minus rail; creepages are slip velocities over the rolling speed.  The lateral
+direction is the tangential axis ``t`` of the contact frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contact import HertzContact, KalkerCoefficients
+from .friction import FrictionLaw
+
+
+def she_saturation(x):
+    """Shen-Hedrick-Elkins (1983) saturation f(x) = 1 - (1 - x/3)^3 for x <= 3, else 1."""
+    x = np.asarray(x, dtype=float)
+    return np.where(x <= 3.0, 1.0 - (1.0 - np.minimum(x, 3.0) / 3.0) ** 3, 1.0)
+
+
+def she_ratio(x):
+    """f(x)/x of the SHE law, finite at x = 0 (= 1 - x/3 + x^2/27 for x <= 3, 1/x above)."""
+    x = np.asarray(x, dtype=float)
+    xc = np.minimum(x, 3.0)
+    return np.where(x <= 3.0, 1.0 - xc / 3.0 + xc * xc / 27.0, 1.0 / np.maximum(x, 3.0))
+
+
+@dataclass(frozen=True)
+class CreepLaw:
+    """Nonlinear creep-force law of one contact at a given rolling speed.
+
+    ``force_t(v_x, v_t, N)`` gives the lateral (tangential) force on the wheel [N] for the
+    longitudinal and lateral slip velocities [m/s] and the normal force [N], vectorised.
+    The contact ellipse (hence Kalker's linear coefficients) is frozen at the static load.
+    """
+
+    rolling_speed: float  # V [m/s]
+    gab: float  # G a b [N]
+    gab15: float  # G (a b)^(3/2) [N m]
+    c11: float
+    c22: float
+    c23: float
+    spin: float  # phi [1/m]
+    friction: FrictionLaw
+
+    @classmethod
+    def build(cls, contact: HertzContact, kalker: KalkerCoefficients, shear_modulus: float,
+              rolling_speed: float, spin: float, friction: FrictionLaw) -> 'CreepLaw':
+        """Creep law from the static contact and the Kalker coefficients."""
+        ab = contact.a * contact.b
+        return cls(rolling_speed, shear_modulus * ab, shear_modulus * ab ** 1.5,
+                   kalker.c11, kalker.c22, kalker.c23, spin, friction)
+
+    @property
+    def lateral_creep_coefficient(self) -> float:
+        """Kalker's linear lateral creep coefficient K = G a b C22 [N]."""
+        return self.gab * self.c22
+
+    def force_t(self, v_x, v_t, normal_force):
+        """Lateral creep force on the wheel [N] (Kalker + SHE, mu at the sliding speed)."""
+        V = self.rolling_speed
+        xi = np.asarray(v_x, dtype=float) / V
+        eta = np.asarray(v_t, dtype=float) / V
+        fx = self.gab * self.c11 * xi
+        fy = self.gab * self.c22 * eta + self.gab15 * self.c23 * self.spin
+        flin = np.hypot(fx, fy)
+        mu = self.friction.mu(V * np.hypot(xi, eta))
+        x = flin / (mu * normal_force)
+        return -she_ratio(x) * fy
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """Small-signal interface law dF_t = c dv_t - s0 mu_N dF_n about the steady state.
+
+    ``c`` [N s/m] > 0 is a negative damping (energy input); ``mu_N`` [-] the tangential force
+    per unit normal force; ``s0`` the sign of the steady lateral slip; ``v0`` [m/s] the steady
+    lateral slip velocity; ``mu0`` and ``dmu0`` the friction coefficient and its slope at the
+    steady sliding speed; ``saturation`` the SHE argument x of the steady state;
+    ``steady_force`` [N] the steady lateral creep force on the wheel.
+    """
+
+    c: float
+    mu_N: float
+    s0: float
+    v0: float
+    v_x: float
+    mu0: float
+    dmu0: float
+    saturation: float
+    steady_force: float
+
+
+def steady_slip(rolling_speed: float, angle_of_attack: float,
+                longitudinal_creepage: float) -> tuple[float, float]:
+    """Steady slip velocities (v_x, v_t) [m/s] from the angle of attack (physics.md 6.1).
+
+    Lateral creepage of a yawed wheelset: eta = sin(psi); longitudinal creepage is an input.
+    """
+    return rolling_speed * longitudinal_creepage, rolling_speed * math.sin(angle_of_attack)
+
+
+def linearise(law: CreepLaw, v_x: float, v_t: float, normal_load: float) -> Linearisation:
+    """Linearise the creep law about the steady state (physics.md 8.1, 8.2).
+
+    c = dF_t/dv_t and mu_N = -s0 dF_t/dN by central differences on the exact law (one
+    vectorised evaluation); the SHE law is C1 so the differences are well conditioned.
+    """
+    hv = 1e-6 * max(abs(v_t), abs(v_x), 1e-3)
+    hn = 1e-6 * normal_load
+    vt = np.array([v_t, v_t + hv, v_t - hv, v_t, v_t])
+    nn = np.array([normal_load, normal_load, normal_load, normal_load + hn, normal_load - hn])
+    f = law.force_t(v_x, vt, nn)
+    c = (f[1] - f[2]) / (2.0 * hv)
+    s0 = float(np.sign(v_t))
+    mu_n = -s0 * (f[3] - f[4]) / (2.0 * hn)
+    V = law.rolling_speed
+    vs = math.hypot(v_x, v_t)
+    fx = law.gab * law.c11 * v_x / V
+    fy = law.gab * law.c22 * v_t / V + law.gab15 * law.c23 * law.spin
+    mu0 = float(law.friction.mu(vs))
+    sat = math.hypot(fx, fy) / (mu0 * normal_load)
+    return Linearisation(c=float(c), mu_N=float(mu_n), s0=s0, v0=float(v_t), v_x=float(v_x),
+                         mu0=mu0, dmu0=float(law.friction.dmu(vs)), saturation=float(sat),
+                         steady_force=float(f[0]))

@@ -1,0 +1,86 @@
+"""Limit-cycle amplitude by a power balance with a mono-harmonic slip velocity.
+
+Slip velocity v(t) = v0 + V cos(w t) (V = peak amplitude).  The first cosine harmonic of the
+creep force defines the describing function N_DF(V) = F1/V (real for a memoryless law); the
+power injected by friction, F1 V / 2, balances the power dissipated by the structure seen
+from the contact when N_DF(V) equals the real, frequency-dependent loop impedance
+N* = Re[(1 - B)/A] at the frequency where Im[(1 - B)/A] = 0 (physics.md 10.1, 10.5):
+first-harmonic balance 1 - N_DF A - B = 0 with A = Ytt_c and B = s0 mu_N Ynt/Ynn.
+Without normal coupling (B = 0) this is N_DF(V) = Re Z_c, Z_c = 1/Ytt_c (SONIA's power
+balance as described by the paper's reference [4]).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .creep import CreepLaw
+from .roots import bracketed_roots
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
+# amplitude table, in units of |v0|: dense just above v0 where N_DF falls steeply
+_U_TABLE = np.concatenate([[0.05, 0.2, 0.5, 0.8, 0.9, 0.95, 0.98, 0.99, 0.995, 1.0],
+                           1.0 + np.geomspace(1e-5, 60.0, 70)])
+
+
+def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float,
+                        amplitude: np.ndarray) -> np.ndarray:
+    """N_DF(V) = F1(V)/V [N s/m] of the lateral creep force for slip amplitudes ``V``.
+
+    F1 = (1/pi) int_0^2pi F(v0 + V cos th) cos th dth = (2/pi) int_0^pi ..., integrated by
+    Gauss-Legendre on the smooth pieces between the reversal angle (v = 0) and the angles
+    where the SHE law leaves its creep range (|v| = v_sat), so the quadrature is exact to
+    rounding for the piecewise-smooth integrand (physics.md 10.2).
+    """
+    V = np.atleast_1d(np.asarray(amplitude, dtype=float))
+    mu_max = float(law.friction.mu(0.0))
+    v_sat = 3.0 * mu_max * normal_load * law.rolling_speed / law.lateral_creep_coefficient
+
+    def angle(v):
+        return np.arccos(np.clip((v - v0) / V, -1.0, 1.0))
+
+    edges = np.stack([np.zeros_like(V), angle(v_sat), angle(0.0), angle(-v_sat),
+                      np.full_like(V, math.pi)], axis=1)  # (m, 5), non-decreasing
+    lo, hi = edges[:, :-1, None], edges[:, 1:, None]
+    half = 0.5 * (hi - lo)
+    th = 0.5 * (hi + lo) + half * _GL_X  # (m, 4, n)
+    F = law.force_t(v_x, v0 + V[:, None, None] * np.cos(th), normal_load)
+    F1 = (2.0 / math.pi) * np.sum(half * _GL_W * F * np.cos(th), axis=(1, 2))
+    return F1 / V
+
+
+def amplitude_table(law: CreepLaw, v_x: float, v0: float,
+                    normal_load: float) -> tuple[np.ndarray, np.ndarray]:
+    """(V, N_DF(V)) on a table of amplitudes around and above |v0| (one vectorised call)."""
+    scale = max(abs(v0), 1e-3)
+    V = _U_TABLE * scale
+    return V, describing_function(law, v_x, v0, normal_load, V)
+
+
+def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
+                     target: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+    """Slip amplitudes V [m/s] with N_DF(V) = target, on the falling (stable) branch.
+
+    NaN where no such amplitude exists (target above the maximum of N_DF: no limit cycle
+    on the falling branch; or below its minimum).
+    """
+    target = np.asarray(target, dtype=float)
+    out = np.full(target.shape, np.nan)
+    if target.size == 0:
+        return out
+    V, N = amplitude_table(law, v_x, v0, normal_load)
+    kmax = int(np.argmax(N))
+    tail = N[kmax:]
+    below = tail[None, :] < target[:, None]
+    has = below.any(axis=1) & (target < N[kmax])
+    if not has.any():
+        return out
+    k = kmax + np.argmax(below[has], axis=1)
+    tgt = target[has]
+    lo, hi = V[k - 1], V[k]
+    out[has] = bracketed_roots(
+        lambda v, idx: describing_function(law, v_x, v0, normal_load, v) - tgt[idx],
+        lo, hi, N[k - 1] - tgt, N[k] - tgt, xtol=rtol * hi)
+    return out

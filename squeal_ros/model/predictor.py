@@ -1,0 +1,322 @@
+"""The model chain tied together: built once from a configuration, then ``predict`` per update.
+
+What is cached, and what invalidates it:
+
+* frequency grid and wheel modal factors H_r(i w): wheel and solver parameters;
+* rail mobility on the grid: rail, track and solver parameters;
+* contact state (Hertz, Kalker, shapes at the contact, total mobility, the loop terms
+  A = Ytt_c and B0 = Ynt/Ynn on the grid): normal load, lateral contact position and
+  contact angle (a small LRU cache keyed by these three inputs);
+* per update only: friction law, linearisation, G = c A + s0 mu_N B0, crossings, roots,
+  limit cycles and sound power.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..config import ConfigError, SquealConfig, coerce, validate
+from .contact import HertzContact, KalkerCoefficients, kalker_coefficients, solve_contact
+from .creep import CreepLaw, Linearisation, linearise, steady_slip
+from .friction import make_friction_law
+from .limit_cycle import solve_amplitudes
+from .mobility import ContactPoint, SystemMobility, loop_terms
+from .radiation import a_weighting_db, mode_sound_power, power_level_db, radiation_efficiency
+from .results import FrictionState, Instability, Kinematics, Prediction
+from .roots import bracketed_roots
+from .stability import attribute_modes, complex_roots, find_crossings
+from .track import RailMobility, make_track
+from .wheel import WheelModes, WheelModesError, load_wheel_modes, rotate_shapes
+
+TWO_PI = 2.0 * math.pi
+
+
+def frequency_grid(f_min: float, f_max: float, modes: WheelModes, coarse_resolution: float,
+                   points_per_bandwidth: int, span: float = 0.03) -> np.ndarray:
+    """Angular-frequency grid [rad/s]: log-spaced, refined around every wheel mode.
+
+    Around mode r, within +-max(span, 40 zeta_r) f_r, the step is 2 zeta_r f_r divided by
+    ``points_per_bandwidth`` (2 zeta f is the half-power bandwidth); elsewhere the relative
+    step is ``coarse_resolution``.
+    """
+    n = int(math.ceil(math.log(f_max / f_min) / math.log1p(coarse_resolution))) + 1
+    parts = [np.geomspace(f_min, f_max, n)]
+    for fr, z in zip(modes.frequency, modes.damping):
+        half = max(span, 40.0 * z) * fr
+        step = 2.0 * z * fr / points_per_bandwidth
+        lo, hi = max(f_min, fr - half), min(f_max, fr + half)
+        if hi > lo:
+            parts.append(np.arange(lo, hi, step))
+    f = np.unique(np.concatenate(parts))
+    return TWO_PI * f
+
+
+@dataclass(frozen=True)
+class _ContactState:
+    hertz: HertzContact
+    kalker: KalkerCoefficients
+    point: ContactPoint
+    phi_axial: np.ndarray  # wheel-axes shape components, for radiation
+    phi_radial: np.ndarray
+    A: np.ndarray  # Ytt_c on the grid
+    B0: np.ndarray  # Ynt/Ynn on the grid
+
+
+class Predictor:
+    """Frequency-domain squeal predictor (wheel + rail + contact, Nyquist, power balance).
+
+    >>> p = Predictor()                      # the paper's benchmark (Table 1)
+    >>> [round(f) for f in p.predict().frequencies_hz]   # doctest: +SKIP
+    [166, 678, 1787, 3139]
+    """
+
+    def __init__(self, config: Optional[SquealConfig] = None, *,
+                 _modes: Optional[WheelModes] = None, _track: Optional[RailMobility] = None):
+        self.config = validate(SquealConfig() if config is None else config)
+        cfg = self.config
+        if _modes is None:
+            try:
+                _modes = load_wheel_modes(cfg.wheel.modes_file or None)
+            except WheelModesError as exc:
+                raise ConfigError('wheel.modes_file', cfg.wheel.modes_file, str(exc)) from None
+        self.base_modes = _modes
+        self.modes = _modes.with_damping_scale(cfg.wheel.damping_scale)
+        s = cfg.solver
+        if float(self.modes.frequency.min()) <= 0:
+            raise ConfigError('wheel.modes_file', cfg.wheel.modes_file, 'frequencies must be > 0')
+        self.omega = frequency_grid(s.min_frequency, s.max_frequency, self.modes,
+                                    s.coarse_resolution, s.points_per_bandwidth)
+        self.track = make_track(cfg.rail, cfg.track, s.min_frequency, s.max_frequency) \
+            if _track is None else _track
+        self.system = SystemMobility(self.modes.omega, self.modes.damping, self.track)
+        self._s = 1j * self.omega
+        self._H = self.system.modal(self._s)
+        self._rail = self.track.mobility(self.omega)
+        self._contacts: OrderedDict = OrderedDict()
+        self._shear_modulus = cfg.contact.youngs_modulus / (2.0 * (1.0 + cfg.contact.poisson_ratio))
+
+    # -- configuration ------------------------------------------------------------------
+    def reconfigured(self, config: SquealConfig) -> 'Predictor':
+        """A predictor for ``config`` that reuses every cache the change leaves valid."""
+        config = validate(config)
+        old = self.config
+        same_wheel = config.wheel.modes_file == old.wheel.modes_file
+        same_grid = same_wheel and config.wheel.damping_scale == old.wheel.damping_scale \
+            and config.solver == old.solver
+        same_track = same_grid and config.rail == old.rail and config.track == old.track
+        new = Predictor.__new__(Predictor)
+        if same_track and config.wheel == old.wheel and config.contact == old.contact:
+            new.__dict__.update(self.__dict__)
+            new.config = config
+            new._contacts = self._contacts  # contact states stay valid
+            return new
+        if same_track:
+            new.__dict__.update(self.__dict__)
+            new.config = config
+            new._contacts = OrderedDict()
+            new._shear_modulus = config.contact.youngs_modulus / (
+                2.0 * (1.0 + config.contact.poisson_ratio))
+            return new
+        return Predictor(config, _modes=self.base_modes if same_wheel else None,
+                         _track=self.track if (config.rail == old.rail and config.track ==
+                                               old.track and config.solver == old.solver)
+                         else None)
+
+    # -- inputs -------------------------------------------------------------------------
+    def default_kinematics(self) -> Kinematics:
+        """Kinematics from the ``kinematics.*`` parameters."""
+        return Kinematics.from_config(self.config.kinematics)
+
+    def default_friction(self) -> FrictionState:
+        """Friction state from the ``friction.*`` parameters."""
+        return FrictionState.from_config(self.config.friction)
+
+    def check_inputs(self, kin: Kinematics, fr: FrictionState) -> None:
+        """Validate measured inputs against the parameter ranges (ConfigError names the field)."""
+        for f in dataclasses.fields(kin):
+            coerce('kinematics.' + f.name, getattr(kin, f.name))
+        for f in dataclasses.fields(fr):
+            coerce('friction.' + f.name, getattr(fr, f.name))
+        lo, hi = self.modes.position_range()
+        y = kin.lateral_contact_position
+        if not lo - 1e-12 <= y <= hi + 1e-12:
+            raise ConfigError('kinematics.lateral_contact_position', y,
+                              f'outside the shape data of the modes file [{lo:g}, {hi:g}] m')
+
+    # -- cached contact state -----------------------------------------------------------
+    def _contact_state(self, load: float, y: float, angle: float) -> _ContactState:
+        key = (load, y, angle)
+        st = self._contacts.get(key)
+        if st is not None:
+            self._contacts.move_to_end(key)
+            return st
+        cfg = self.config
+        hz = solve_contact(load, cfg.wheel.rolling_radius, cfg.wheel.transverse_curvature,
+                           cfg.rail.crown_radius, cfg.contact.youngs_modulus,
+                           cfg.contact.poisson_ratio)
+        kal = kalker_coefficients(hz.a, hz.b, cfg.contact.poisson_ratio)
+        phi_y, phi_z = self.modes.shapes_at(y)
+        phi_t, phi_n = rotate_shapes(phi_y, phi_z, angle)
+        k_t = hz.k_y * cfg.contact.tangential_stiffness_factor
+        cp = ContactPoint(phi_t, phi_n, k_t, hz.k_n, angle)
+        tt, tn, nn = self.system.total(self._s, cp, self._H, self._rail)
+        A, B0 = loop_terms(tt, tn, nn)
+        st = _ContactState(hz, kal, cp, phi_y, phi_z, A, B0)
+        self._contacts[key] = st
+        if len(self._contacts) > 16:
+            self._contacts.popitem(last=False)
+        return st
+
+    # -- prediction ---------------------------------------------------------------------
+    def predict(self, kinematics: Optional[Kinematics] = None,
+                friction: Optional[FrictionState] = None) -> Prediction:
+        """Unstable frequencies, limit cycles and sound power for one curving state."""
+        kin = self.default_kinematics() if kinematics is None else kinematics
+        fr = self.default_friction() if friction is None else friction
+        self.check_inputs(kin, fr)
+        cfg = self.config
+        st = self._contact_state(kin.normal_load, kin.lateral_contact_position,
+                                 kin.contact_angle)
+        law = make_friction_law(fr.law, fr.static_coefficient, fr.dynamic_ratio, fr.decay)
+        spin = -math.sin(kin.contact_angle) / cfg.wheel.rolling_radius  # physics.md 6.1
+        creep = CreepLaw.build(st.hertz, st.kalker, self._shear_modulus, kin.rolling_speed,
+                               spin, law)
+        v_x, v_t = steady_slip(kin.rolling_speed, kin.angle_of_attack,
+                               kin.longitudinal_creepage)
+        lin = linearise(creep, v_x, v_t, kin.normal_load)
+        kB = lin.s0 * lin.mu_N
+        G = lin.c * st.A + kB * st.B0
+        cp = st.point
+
+        def loop_parts(s):
+            A, B0 = loop_terms(*self.system.total(s, cp))
+            return A, B0
+
+        def G_at(s):
+            A, B0 = loop_parts(s)
+            return lin.c * A + kB * B0
+
+        wc, reg, n_up = find_crossings(self.omega, G, G_at)
+        roots, n_spur = complex_roots(G_at, wc, TWO_PI * cfg.solver.min_frequency * 0.5)
+        unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, loop_parts, kin)
+        return Prediction(kinematics=kin, friction=fr, contact=st.hertz, kalker=st.kalker,
+                          linearisation=lin, unstable=unstable, upward_crossings=n_up,
+                          spurious_roots=n_spur)
+
+    def _limit_cycles(self, st: _ContactState, creep: CreepLaw, lin: Linearisation,
+                      kB: float, wc, reg, roots, loop_parts, kin: Kinematics):
+        if wc.size == 0:
+            return ()
+        cfg = self.config
+        # frequency of the first-harmonic balance: Im[(1 - kB B0)/A] = 0 near each crossing
+        Q = (1.0 - kB * st.B0) / st.A
+        ic = np.searchsorted(self.omega, wc)
+        sgn = np.sign(Q.imag)
+        changes = np.flatnonzero(sgn[:-1] != sgn[1:])
+        w_lc = wc.copy()
+        if changes.size:
+            pick = changes[np.argmin(np.abs(changes[None, :] - ic[:, None]), axis=1)]
+            near = np.abs(self.omega[pick] - wc) < 0.05 * wc
+            if near.any():
+                p = pick[near]
+
+                def im_q(w, idx):
+                    A, B0 = loop_parts(1j * w)
+                    return ((1.0 - kB * B0) / A).imag
+
+                w_lc[near] = bracketed_roots(im_q, self.omega[p], self.omega[p + 1],
+                                             Q.imag[p], Q.imag[p + 1], xtol=TWO_PI * 1e-4)
+        s_lc = 1j * w_lc
+        tt, tn, nn = self.system.total(s_lc, st.point)
+        A, B0 = loop_terms(tt, tn, nn)
+        n_star = ((1.0 - kB * B0) / A).real
+        V = solve_amplitudes(creep, lin.v_x, lin.v0, kin.normal_load, n_star)
+        # harmonic contact forces (slip velocity as phase reference): F_t = V / A,
+        # F_n = -(Ynt/Ynn) F_t (permanent contact)
+        Ft = V / A
+        Fn = -(tn / nn) * Ft
+        H = self.system.modal(s_lc)  # (modes, k)
+        q = H * (st.point.phi_t[:, None] * Ft + st.point.phi_n[:, None] * Fn)  # modal vel.
+        v_t = np.sum(st.point.phi_t[:, None] * q, axis=0)
+        v_n = np.sum(st.point.phi_n[:, None] * q, axis=0)
+        imode = attribute_modes(self.system.modal(1j * wc), st.point.phi_t, st.point.phi_n)
+        rad = cfg.radiation
+        f_lc = w_lc / TWO_PI
+        sigma = np.empty((self.modes.frequency.size, wc.size))
+        area = np.empty(self.modes.frequency.size)
+        v_mode = np.empty_like(sigma)
+        for r, fam in enumerate(self.modes.family):
+            sigma[r] = radiation_efficiency(f_lc, fam, int(self.modes.nodal_diameters[r]),
+                                            cfg.wheel.rolling_radius, rad.speed_of_sound)
+            area[r] = rad.axial_area if fam == 'axial' else rad.radial_area
+            shape = st.phi_axial[r] if fam == 'axial' else st.phi_radial[r]
+            v_mode[r] = np.abs(q[r]) * abs(shape)
+        power = np.sum(mode_sound_power(v_mode, sigma, area[:, None], rad.shape_factor,
+                                        rad.air_density, rad.speed_of_sound), axis=0)
+        lw = power_level_db(power)
+        lwa = lw + a_weighting_db(f_lc)
+        out = []
+        order = np.argsort(wc)
+        for k in order:
+            r = int(imode[k])
+            ok = bool(np.isfinite(V[k]))
+            nan = math.nan
+            out.append(Instability(
+                mode=self.modes.labels[r], family=self.modes.family[r],
+                nodal_diameters=int(self.modes.nodal_diameters[r]),
+                frequency_hz=float(wc[k] / TWO_PI),
+                root_frequency_hz=float(roots[k].imag / TWO_PI),
+                growth_rate_per_s=float(roots[k].real),
+                limit_cycle_frequency_hz=float(f_lc[k]),
+                loop_gain=float(reg[k]),
+                slip_amplitude_m_s=float(V[k]),
+                amplitude_m_s=float(abs(v_t[k])) if ok else nan,
+                amplitude_pp_m_s=float(2 * abs(v_t[k])) if ok else nan,
+                normal_amplitude_m_s=float(abs(v_n[k])) if ok else nan,
+                tangential_force_n=float(abs(Ft[k])) if ok else nan,
+                normal_force_n=float(abs(Fn[k])) if ok else nan,
+                sound_power_w=float(power[k]) if ok else nan,
+                sound_power_level_db=float(lw[k]) if ok else nan,
+                sound_power_level_dba=float(lwa[k]) if ok else nan,
+                radiation_efficiency=float(sigma[r, k])))
+        return tuple(out)
+
+    # -- curves for plotting --------------------------------------------------------------
+    def curves(self, kinematics: Optional[Kinematics] = None,
+               friction: Optional[FrictionState] = None) -> dict:
+        """Arrays for plots: total mobilities and Nyquist locus on the grid, friction curve.
+
+        Keys: ``frequency_hz``, ``Y_tt``, ``Y_tn``, ``Y_nn`` (total, contact frame [s/kg]),
+        ``Y_wheel_tt``, ``Y_wheel_nn``, ``Y_rail_lateral``, ``Y_rail_vertical``, ``G``;
+        ``slip_velocity`` [m/s], ``creepage`` [-], ``mu`` [-], ``force_ratio`` (|F_t|/N).
+        """
+        kin = self.default_kinematics() if kinematics is None else kinematics
+        fr = self.default_friction() if friction is None else friction
+        self.check_inputs(kin, fr)
+        st = self._contact_state(kin.normal_load, kin.lateral_contact_position,
+                                 kin.contact_angle)
+        law = make_friction_law(fr.law, fr.static_coefficient, fr.dynamic_ratio, fr.decay)
+        creep = CreepLaw.build(st.hertz, st.kalker, self._shear_modulus, kin.rolling_speed,
+                               -math.sin(kin.contact_angle) / self.config.wheel.rolling_radius,
+                               law)
+        v_x, v_t = steady_slip(kin.rolling_speed, kin.angle_of_attack,
+                               kin.longitudinal_creepage)
+        lin = linearise(creep, v_x, v_t, kin.normal_load)
+        tt, tn, nn = self.system.total(self._s, st.point, self._H, self._rail)
+        wtt, _, wnn = self.system.wheel_from_modal(self._H, st.point)
+        v = np.linspace(0.0, max(2.0 * abs(v_t), 0.5), 401)
+        force = creep.force_t(v_x, v, kin.normal_load)
+        return {
+            'frequency_hz': self.omega / TWO_PI, 'Y_tt': tt, 'Y_tn': tn, 'Y_nn': nn,
+            'Y_wheel_tt': wtt, 'Y_wheel_nn': wnn,
+            'Y_rail_lateral': self._rail[0], 'Y_rail_vertical': self._rail[1],
+            'G': lin.c * st.A + lin.s0 * lin.mu_N * st.B0,
+            'slip_velocity': v, 'creepage': v / kin.rolling_speed,
+            'mu': law.mu(np.hypot(v_x, v)), 'force_ratio': np.abs(force) / kin.normal_load,
+        }

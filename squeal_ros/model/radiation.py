@@ -1,0 +1,69 @@
+"""Wheel sound radiation (TWINS-type): radiation efficiency, sound power, A-weighting.
+
+W_r = 1/2 rho0 c0 sigma_r(f) kappa_S S_family |V_r|^2 for a mode vibrating with peak velocity
+amplitude V_r at the contact (physics.md 13.1, contact-point form with the shape factor
+kappa_S = ratio of the surface-averaged to the contact-point mean-square velocity).
+
+PLACEHOLDER (physics.md 13.2): the radiation efficiency below is not the Thompson & Jones
+(2002) fit, which could not be retrieved.  It is sigma = 1 / (1 + (f_c/f)^p) with the correct
+asymptotic slopes (multipole order plus front/back cancellation of an unbaffled disc); above
+ka ~ n (here 678 Hz and up for the benchmark wheel) sigma ~ 0.95-1 for any variant, so levels
+there are robust to about 1 dB; at ka < 1 (the 166 Hz 0L1 mode) the level is uncertain by
+10-15 dB.  The shape factor and radiating areas are engineering estimates as well.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+REFERENCE_POWER = 1e-12  # W (sound power level re 1 pW)
+
+
+def radiation_efficiency(frequency, family: str, nodal_diameters: int, radius: float,
+                         speed_of_sound: float) -> np.ndarray:
+    """Radiation ratio sigma [-] of a wheel mode (placeholder formula, see module doc).
+
+    axial n = 0: p = 4, f_c = 2.40 c0/(2 pi a) (rigid disc dipole limit, 0.030 (ka)^4);
+    axial n = 1: p = 6, f_c = 2.0 c0/(2 pi a); axial n >= 2: p = 2n + 4, f_c = 1.15 n c0/(2 pi a);
+    radial n: p = 2n + 2, f_c = max(n, 1) c0/(2 pi a).
+    """
+    f = np.asarray(frequency, dtype=float)
+    f0 = speed_of_sound / (2.0 * math.pi * radius)
+    n = int(nodal_diameters)
+    if family == 'axial':
+        if n == 0:
+            p, fc = 4.0, 2.40 * f0
+        elif n == 1:
+            p, fc = 6.0, 2.0 * f0
+        else:
+            p, fc = 2.0 * n + 4.0, 1.15 * n * f0
+    else:
+        p, fc = 2.0 * n + 2.0, max(n, 1) * f0
+    return 1.0 / (1.0 + (fc / f) ** p)
+
+
+def a_weighting_db(frequency) -> np.ndarray:
+    """A-weighting [dB] (IEC 61672-1): 20 log10 R_A(f) + 2.00."""
+    f2 = np.asarray(frequency, dtype=float) ** 2
+    ra = (12194.0 ** 2 * f2 * f2) / ((f2 + 20.6 ** 2) * np.sqrt((f2 + 107.7 ** 2)
+                                     * (f2 + 737.9 ** 2)) * (f2 + 12194.0 ** 2))
+    return 20.0 * np.log10(ra) + 2.00
+
+
+def power_level_db(power_w) -> np.ndarray:
+    """Sound power level L_W [dB re 1 pW]; -inf for zero power."""
+    p = np.asarray(power_w, dtype=float)
+    with np.errstate(divide='ignore'):
+        return 10.0 * np.log10(p / REFERENCE_POWER)
+
+
+def mode_sound_power(velocity_amplitude, sigma, area: float, shape_factor: float,
+                     air_density: float, speed_of_sound: float) -> np.ndarray:
+    """Sound power [W] of modes with peak contact-point velocity ``velocity_amplitude`` [m/s].
+
+    W = rho0 c0 sigma S <v^2>, <v^2> = kappa_S |V|^2 / 2 (physics.md 13.1).
+    """
+    v = np.asarray(velocity_amplitude, dtype=float)
+    return air_density * speed_of_sound * sigma * area * shape_factor * 0.5 * v * v

@@ -1,0 +1,179 @@
+"""Inputs and results of a prediction (frozen dataclasses, SI units)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any, Dict, Tuple
+
+from ..config import FrictionConfig, KinematicsConfig
+from .contact import HertzContact, KalkerCoefficients
+from .creep import Linearisation
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Quasi-static curving state at one wheel.
+
+    rolling_speed [m/s], angle_of_attack [rad] (signed), curve_radius [m], normal_load [N],
+    lateral_contact_position [m], contact_angle [rad], longitudinal_creepage [-].
+    """
+
+    rolling_speed: float
+    angle_of_attack: float
+    curve_radius: float
+    normal_load: float
+    lateral_contact_position: float
+    contact_angle: float
+    longitudinal_creepage: float
+
+    @classmethod
+    def from_config(cls, cfg: KinematicsConfig) -> 'Kinematics':
+        """The defaults of the ``kinematics.*`` parameters."""
+        return cls(**asdict(cfg))
+
+
+@dataclass(frozen=True)
+class FrictionState:
+    """Friction estimate: law ('falling' | 'constant'), static_coefficient mu_s [-],
+    dynamic_ratio lambda [-], decay kappa [s/m]."""
+
+    law: str
+    static_coefficient: float
+    dynamic_ratio: float
+    decay: float
+
+    @classmethod
+    def from_config(cls, cfg: FrictionConfig) -> 'FrictionState':
+        """The defaults of the ``friction.*`` parameters."""
+        return cls(**asdict(cfg))
+
+
+@dataclass(frozen=True)
+class Instability:
+    """One unstable frequency and its mono-harmonic limit cycle.
+
+    frequency_hz: Nyquist real-axis crossing (the squeal frequency of the paper's tables);
+    root_frequency_hz, growth_rate_per_s: complex root of 1 - G(s) (growth phase; NaN if not
+    found); limit_cycle_frequency_hz: frequency of the first-harmonic balance;
+    loop_gain: Re G at the crossing (> 1); mode: attributed wheel mode label;
+    slip_amplitude_m_s: peak slip-velocity amplitude; amplitude_m_s / amplitude_pp_m_s:
+    wheel vibration velocity at the contact, tangential direction, 0-peak / peak-to-peak;
+    normal_amplitude_m_s: same, normal direction; tangential_force_n, normal_force_n:
+    contact force harmonics (peak) [N]; sound_power_w [W], sound_power_level_db
+    [dB re 1 pW], sound_power_level_dba [dB(A) re 1 pW]; radiation_efficiency of the
+    attributed mode [-].  Amplitude fields are NaN if no limit cycle exists on the falling
+    branch of the describing function.
+    """
+
+    mode: str
+    family: str
+    nodal_diameters: int
+    frequency_hz: float
+    root_frequency_hz: float
+    growth_rate_per_s: float
+    limit_cycle_frequency_hz: float
+    loop_gain: float
+    slip_amplitude_m_s: float
+    amplitude_m_s: float
+    amplitude_pp_m_s: float
+    normal_amplitude_m_s: float
+    tangential_force_n: float
+    normal_force_n: float
+    sound_power_w: float
+    sound_power_level_db: float
+    sound_power_level_dba: float
+    radiation_efficiency: float
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Result of one prediction, with the inputs and intermediate quantities it came from.
+
+    ``unstable`` is ordered by ascending frequency.  ``conservative`` is the index of the
+    largest limit cycle (the paper's conservative estimate) or -1 when stable.
+    Totals: energetic sums over the unstable frequencies [dB re 1 pW], which assume that all
+    of them coexist (an upper bound; the mono-harmonic method treats each separately).
+    """
+
+    kinematics: Kinematics
+    friction: FrictionState
+    contact: HertzContact
+    kalker: KalkerCoefficients
+    linearisation: Linearisation
+    unstable: Tuple[Instability, ...]
+    upward_crossings: int = 0
+    spurious_roots: int = 0
+    notes: Tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def squeal(self) -> bool:
+        """True if at least one unstable frequency was found."""
+        return bool(self.unstable)
+
+    @property
+    def frequencies_hz(self) -> Tuple[float, ...]:
+        """Unstable frequencies [Hz], ascending."""
+        return tuple(u.frequency_hz for u in self.unstable)
+
+    @property
+    def conservative(self) -> int:
+        """Index of the largest limit-cycle amplitude (-1 if none)."""
+        best, idx = -math.inf, -1
+        for i, u in enumerate(self.unstable):
+            if math.isfinite(u.amplitude_m_s) and u.amplitude_m_s > best:
+                best, idx = u.amplitude_m_s, i
+        return idx
+
+    @property
+    def max_amplitude_m_s(self) -> float:
+        """Conservative wheel vibration velocity estimate [m/s] (NaN when stable)."""
+        i = self.conservative
+        return self.unstable[i].amplitude_m_s if i >= 0 else math.nan
+
+    @property
+    def sound_power_level_db(self) -> float:
+        """L_W of the conservative estimate [dB re 1 pW] (NaN when stable)."""
+        i = self.conservative
+        return self.unstable[i].sound_power_level_db if i >= 0 else math.nan
+
+    def _total(self, key: str) -> float:
+        vals = [getattr(u, key) for u in self.unstable if math.isfinite(getattr(u, key))]
+        if not vals:
+            return math.nan
+        return 10.0 * math.log10(sum(10.0 ** (v / 10.0) for v in vals))
+
+    @property
+    def total_sound_power_level_db(self) -> float:
+        """Energetic sum of L_W over the unstable frequencies [dB re 1 pW]."""
+        return self._total('sound_power_level_db')
+
+    @property
+    def total_sound_power_level_dba(self) -> float:
+        """Energetic sum of L_WA over the unstable frequencies [dB(A) re 1 pW]."""
+        return self._total('sound_power_level_dba')
+
+    def to_dict(self) -> Dict[str, Any]:
+        """JSON-ready dictionary (inputs, contact, linearisation, unstable list, totals)."""
+        def clean(v):
+            if isinstance(v, float) and not math.isfinite(v):
+                return None
+            return v
+
+        return {
+            'squeal': self.squeal,
+            'unstable': [{k: clean(v) for k, v in asdict(u).items()} for u in self.unstable],
+            'conservative_index': self.conservative,
+            'max_amplitude_m_s': clean(self.max_amplitude_m_s),
+            'sound_power_level_db': clean(self.sound_power_level_db),
+            'total_sound_power_level_db': clean(self.total_sound_power_level_db),
+            'total_sound_power_level_dba': clean(self.total_sound_power_level_dba),
+            'kinematics': asdict(self.kinematics),
+            'friction': asdict(self.friction),
+            'contact': {k: float(v) for k, v in asdict(self.contact).items()},
+            'kalker': asdict(self.kalker),
+            'linearisation': asdict(self.linearisation),
+            'upward_crossings': self.upward_crossings,
+            'spurious_roots': self.spurious_roots,
+            'notes': list(self.notes),
+        }

@@ -1,0 +1,94 @@
+"""Open-loop transfer function, Nyquist crossings and complex roots of 1 - G(s) = 0.
+
+G(s) = c Ytt_c(s) + s0 mu_N Ynt(s)/Ynn(s) (physics.md 9.1).  An unstable pair shows as a
+downward crossing of the real axis (Im G from + to -) at Re G > 1 for w > 0 (physics.md 9.3):
+its frequency is the squeal frequency reported by the paper's tables; the complex root near
+it gives the growth rate and the frequency of the growth phase.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .roots import bracketed_roots, newton_complex
+
+
+@dataclass(frozen=True)
+class NyquistResult:
+    """Downward crossings of the real axis at Re G > 1, with their complex roots.
+
+    ``omega`` [rad/s] crossing frequencies; ``re_g`` Re G there; ``root`` the complex roots
+    s = sigma + i w_d [1/s] of 1 - G(s) = 0 (NaN where Newton did not converge to an
+    oscillating root); ``upward`` the number of upward crossings at Re G > 1 (a strict
+    encirclement count subtracts them); ``spurious`` the number of non-oscillating roots met
+    and discarded (the massless negative damper of physics.md 4.4).
+    """
+
+    omega: np.ndarray
+    re_g: np.ndarray
+    root: np.ndarray
+    upward: int
+    spurious: int
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Crossing frequencies [Hz]."""
+        return self.omega / (2.0 * math.pi)
+
+
+def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray], np.ndarray],
+                   xtol_hz: float = 1e-4) -> tuple[np.ndarray, np.ndarray, int]:
+    """Downward real-axis crossings of the Nyquist locus at Re G > 1.
+
+    Sign changes of Im G on the grid are refined by a bracketed root finder on the exact
+    Im G(i w) (tolerance ``xtol_hz``); returns (omega_c, Re G(omega_c), n_upward).
+    """
+    im = G.imag
+    down = np.flatnonzero((im[:-1] > 0) & (im[1:] <= 0))
+    up = np.flatnonzero((im[:-1] < 0) & (im[1:] >= 0))
+
+    def re_at_zero(idx):
+        t = im[idx] / (im[idx] - im[idx + 1])
+        return G.real[idx] + t * (G.real[idx + 1] - G.real[idx])
+
+    n_up = int(np.count_nonzero(re_at_zero(up) > 1.0)) if up.size else 0
+    if down.size == 0:
+        return np.zeros(0), np.zeros(0), n_up
+    # generous pre-selection on the interpolated real part, exact check after refinement
+    down = down[re_at_zero(down) > 0.5]
+    if down.size == 0:
+        return np.zeros(0), np.zeros(0), n_up
+    wc = bracketed_roots(lambda w, _: G_at(1j * w).imag, omega[down], omega[down + 1],
+                         im[down], im[down + 1], xtol=2 * math.pi * xtol_hz)
+    re = G_at(1j * wc).real
+    keep = re > 1.0
+    return wc[keep], re[keep], n_up
+
+
+def complex_roots(G_at: Callable[[np.ndarray], np.ndarray], omega_c: np.ndarray,
+                  min_omega: float) -> tuple[np.ndarray, int]:
+    """Roots of 1 - G(s) = 0 started from s = i omega_c (vectorised Newton).
+
+    A root that does not converge, or converges to a non-oscillating root (|Im s| below
+    ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
+    """
+    if omega_c.size == 0:
+        return np.zeros(0, dtype=complex), 0
+    z, conv = newton_complex(lambda s: 1.0 - G_at(s), 1j * omega_c)
+    spurious = conv & (np.abs(z.imag) < min_omega)
+    ok = conv & ~spurious
+    return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious))
+
+
+def attribute_modes(H: np.ndarray, phi_t: np.ndarray, phi_n: np.ndarray) -> np.ndarray:
+    """Index of the wheel mode with the largest contribution to the contact mobility.
+
+    ``H`` has shape (modes, k): modal factors at the k frequencies; the contribution of mode
+    r is |H_r| (phi_t^2 + phi_n^2), its share of the trace of the wheel mobility.
+    """
+    weight = (phi_t * phi_t + phi_n * phi_n)[:, None]
+    return np.argmax(np.abs(H) * weight, axis=0)

@@ -1,0 +1,215 @@
+"""Rail (track) point mobility: rigid, continuously supported and discretely supported rail.
+
+Harmonic convention exp(+i w t); receptance alpha = u/F [m/N], mobility Y = i w alpha.
+The rail is a Timoshenko beam in vertical and in lateral bending (no torsion, so no
+vertical-lateral cross mobility for a load on the rail centreline), on rail pads of a slab
+track (pads on a rigid base, no sleeper mass); the pad stiffness per support is spread over
+the support spacing for the continuous model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, Tuple
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+@dataclass(frozen=True)
+class BeamSection:
+    """Bending properties of the rail in one plane (complex moduli carry the loss factor)."""
+
+    youngs_modulus: complex  # Pa
+    shear_modulus: complex  # Pa
+    shear_coefficient: float  # -
+    area: float  # m^2
+    second_moment: float  # m^4
+    density: float  # kg/m^3
+
+    @property
+    def mass_per_length(self) -> float:
+        """Rail mass per unit length [kg/m]."""
+        return self.density * self.area
+
+
+def _wavenumbers(w2: np.ndarray, sec: BeamSection, foundation: complex):
+    """Roots k1^2, k2^2 of the Timoshenko dispersion relation and the g(k^2) factors."""
+    EI = sec.youngs_modulus * sec.second_moment
+    kGA = sec.shear_coefficient * sec.shear_modulus * sec.area
+    m = sec.mass_per_length
+    rI = sec.density * sec.second_moment
+    a4 = kGA * EI
+    a2 = kGA * (kGA - rI * w2) - (m * w2 - foundation) * EI - kGA ** 2
+    a0 = -(m * w2 - foundation) * (kGA - rI * w2)
+    disc = np.sqrt(a2 * a2 - 4.0 * a4 * a0 + 0j)
+    q1 = (-a2 + disc) / (2.0 * a4)
+    q2 = (-a2 - disc) / (2.0 * a4)
+    # numerically stable second root from the product of the roots (Vieta)
+    big = np.where(np.abs(q1) >= np.abs(q2), q1, q2)
+    small = a0 / (a4 * big)
+    return big, small, a4, EI, kGA, rI
+
+
+def _branch(q: np.ndarray) -> np.ndarray:
+    """sqrt(q) with Im k < 0 (waves decaying away from the load for x > 0)."""
+    k = np.sqrt(q + 0j)
+    return np.where(k.imag > 0, -k, k)
+
+
+def timoshenko_receptance(omega: np.ndarray, sec: BeamSection, foundation: complex,
+                          x: np.ndarray | float = 0.0) -> np.ndarray:
+    """Receptance u(x)/F [m/N] of an infinite Timoshenko beam on a Winkler foundation.
+
+    ``foundation`` = k_p (1 + i eta_p) / d [N/m^2].  Closed form from the quadratic in k^2
+    (physics.md 12.2; Timoshenko beam on elastic foundation, e.g. Thompson 1993 Part III).
+    Vectorised over ``omega`` (and ``x`` if broadcastable).
+    """
+    w2 = np.asarray(omega, dtype=float) ** 2
+    q1, q2, a4, EI, kGA, rI = _wavenumbers(w2, sec, foundation)
+    k1, k2 = _branch(q1), _branch(q2)
+    g1 = EI * q1 + kGA - rI * w2
+    g2 = EI * q2 + kGA - rI * w2
+    ax = np.abs(x)
+    t1 = g1 / (q1 - q2) * (-0.5j / k1) * np.exp(-1j * k1 * ax)
+    t2 = g2 / (q2 - q1) * (-0.5j / k2) * np.exp(-1j * k2 * ax)
+    return (t1 + t2) / a4
+
+
+def euler_bernoulli_receptance(omega: np.ndarray, EI: complex, mass_per_length: float,
+                               foundation: complex) -> np.ndarray:
+    """Point receptance of an Euler-Bernoulli beam on a Winkler foundation [m/N].
+
+    alpha = 1/(8 EI lam^3), lam^4 = (s - m w^2)/(4 EI), Re lam > 0 (physics.md 12.1).
+    """
+    w2 = np.asarray(omega, dtype=float) ** 2
+    lam4 = (foundation - mass_per_length * w2) / (4.0 * EI) + 0j
+    # principal 4th root: |arg lam| < pi/4, so both decaying roots lam (1 +- i) of the
+    # bending waves have Re > 0
+    lam = lam4 ** 0.25
+    return 1.0 / (8.0 * EI * lam ** 3)
+
+
+class RailMobility(Protocol):
+    """Rail point mobilities (lateral, vertical) [s/kg] at real angular frequencies."""
+
+    def mobility(self, omega: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """(Y_lateral, Y_vertical) at ``omega`` [rad/s]."""
+
+    def derivative(self, omega: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """d Y / d omega of (lateral, vertical) [s^2/kg]."""
+
+
+class RigidTrack:
+    """Zero rail mobility (the 'rigid track' hypothesis of the paper; contact springs kept)."""
+
+    def mobility(self, omega):
+        z = np.zeros(np.shape(omega), dtype=complex)
+        return z, z.copy()
+
+    def derivative(self, omega):
+        return self.mobility(omega)
+
+
+def _sections(rail) -> Tuple[BeamSection, BeamSection]:
+    E = rail.youngs_modulus * (1.0 + 1j * rail.loss_factor)
+    G = E / (2.0 * (1.0 + rail.poisson_ratio))
+    lat = BeamSection(E, G, rail.shear_coefficient_lateral, rail.area,
+                      rail.second_moment_lateral, rail.density)
+    vert = BeamSection(E, G, rail.shear_coefficient_vertical, rail.area,
+                       rail.second_moment_vertical, rail.density)
+    return lat, vert
+
+
+class ContinuousTrack:
+    """Timoshenko rail on a continuous damped pad layer (closed form, exact at any omega)."""
+
+    def __init__(self, rail, track):
+        self.lateral, self.vertical = _sections(rail)
+        eta = 1.0 + 1j * track.pad_loss_factor
+        self.s_lat = track.pad_lateral_stiffness * eta / track.support_spacing
+        self.s_vert = track.pad_vertical_stiffness * eta / track.support_spacing
+
+    def mobility(self, omega):
+        w = np.asarray(omega, dtype=float)
+        return (1j * w * timoshenko_receptance(w, self.lateral, self.s_lat),
+                1j * w * timoshenko_receptance(w, self.vertical, self.s_vert))
+
+    def derivative(self, omega):
+        w = np.asarray(omega, dtype=float)
+        h = 1e-4 * np.maximum(w, 1.0)
+        lp, vp = self.mobility(w + h)
+        lm, vm = self.mobility(w - h)
+        return (lp - lm) / (2 * h), (vp - vm) / (2 * h)
+
+
+def discrete_receptance(omega: np.ndarray, sec: BeamSection, pad: complex, spacing: float,
+                        load_position: float, n_supports: int) -> np.ndarray:
+    """Point receptance of a rail on discrete pads [m/N] (physics.md 12.5).
+
+    Superposes the free-rail Green's function and the reactions -k_p u(x_j) of
+    ``n_supports`` pads at x_j = j d; the load acts at ``load_position * d`` from the
+    central support.  Solves (I + k_p A) u_s = alpha_free(x_s - x_F) per frequency.
+    """
+    w = np.asarray(omega, dtype=float)
+    half = n_supports // 2
+    xs = spacing * np.arange(-half, half + 1)
+    xf = load_position * spacing
+    dist = np.abs(xs[:, None] - xs[None, :])  # support to support
+    uniq, inv = np.unique(np.round(dist / spacing).astype(int), return_inverse=True)
+    out = np.empty(w.shape, dtype=complex)
+    chunk = 64
+    for i0 in range(0, w.size, chunk):
+        ww = w[i0:i0 + chunk]
+        a_uniq = timoshenko_receptance(ww[:, None], sec, 0.0, uniq[None, :] * spacing)
+        A = a_uniq[:, inv.reshape(dist.shape)]
+        a_f = timoshenko_receptance(ww[:, None], sec, 0.0, (xs - xf)[None, :])
+        M = np.eye(xs.size)[None] + pad * A
+        u_s = np.linalg.solve(M, a_f[..., None])[..., 0]
+        a0 = timoshenko_receptance(ww, sec, 0.0, 0.0)
+        out[i0:i0 + chunk] = a0 - pad * np.einsum('fj,fj->f', a_f, u_s)
+    return out
+
+
+class DiscreteTrack:
+    """Timoshenko rail on discrete pads at the support spacing (slab track).
+
+    The linear solve per frequency is done once on a log-spaced table and interpolated by
+    cubic splines of the real and imaginary parts (the pad loss factor keeps the response
+    smooth on the table spacing).
+    """
+
+    def __init__(self, rail, track, f_min: float, f_max: float, n_table: int = 1200):
+        lat, vert = _sections(rail)
+        eta = 1.0 + 1j * track.pad_loss_factor
+        w = 2 * math.pi * np.geomspace(max(f_min * 0.5, 1.0), f_max * 1.05, n_table)
+        self._w = w
+        yl = 1j * w * discrete_receptance(w, lat, track.pad_lateral_stiffness * eta,
+                                          track.support_spacing, track.load_position,
+                                          track.discrete_supports)
+        yv = 1j * w * discrete_receptance(w, vert, track.pad_vertical_stiffness * eta,
+                                          track.support_spacing, track.load_position,
+                                          track.discrete_supports)
+        lw = np.log(w)
+        self._splines = [(CubicSpline(lw, y.real), CubicSpline(lw, y.imag)) for y in (yl, yv)]
+
+    def mobility(self, omega):
+        lw = np.log(np.asarray(omega, dtype=float))
+        return tuple(sr(lw) + 1j * si(lw) for sr, si in self._splines)
+
+    def derivative(self, omega):
+        w = np.asarray(omega, dtype=float)
+        lw = np.log(w)
+        return tuple((sr(lw, 1) + 1j * si(lw, 1)) / w for sr, si in self._splines)
+
+
+def make_track(rail, track, f_min: float, f_max: float) -> RailMobility:
+    """Build the rail model named by ``track.model``."""
+    if track.model == 'rigid':
+        return RigidTrack()
+    if track.model == 'continuous':
+        return ContinuousTrack(rail, track)
+    if track.model == 'discrete':
+        return DiscreteTrack(rail, track, f_min, f_max)
+    raise ValueError(f'unknown track.model {track.model!r}')

@@ -1,0 +1,208 @@
+"""Wheel modal model: modes file, mode shapes at the contact, modal mobility.
+
+Modes file (YAML)::
+
+    wheel: {name: ..., rolling_radius: 0.3}      # optional description
+    contact_positions: [-0.03, ..., 0.03]        # [m], optional grid for shape lists
+    modes:
+      - {label: 0L2, frequency: 677.0, damping: 1.0e-3, nodal_diameters: 2,
+         family: axial, shape_t: 0.17, shape_n: [..one value per contact position..]}
+
+``shape_t`` is the axial (lateral, y) and ``shape_n`` the radial (vertical, z, positive
+upward at the contact) component of the mass-normalised mode shape at the contact
+[1/sqrt(kg)], in wheel axes; the contact angle rotation is applied by the model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Optional, Tuple
+
+import numpy as np
+import yaml
+
+DEFAULT_MODES_FILE = 'resilient_tram_wheel.yaml'
+FAMILIES = ('axial', 'radial')
+
+
+class WheelModesError(ValueError):
+    """A modes file that cannot be used; the message names the file, mode and field."""
+
+
+@dataclass(frozen=True)
+class WheelModes:
+    """Modal data of a wheel at the contact (arrays over modes, SI units).
+
+    ``frequency`` [Hz], ``damping`` [-], ``shape_t``/``shape_n`` [1/sqrt(kg)] with shape
+    (n_modes, n_positions) over ``contact_positions`` [m] (one column when constant).
+    """
+
+    labels: Tuple[str, ...]
+    frequency: np.ndarray
+    damping: np.ndarray
+    nodal_diameters: np.ndarray
+    family: Tuple[str, ...]
+    contact_positions: np.ndarray
+    shape_t: np.ndarray
+    shape_n: np.ndarray
+    source: str
+    name: str = ''
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Natural angular frequencies [rad/s]."""
+        return 2.0 * math.pi * self.frequency
+
+    def position_range(self) -> Tuple[float, float]:
+        """Lateral contact positions [m] covered by the shape data."""
+        if self.contact_positions.size <= 1:
+            return (-math.inf, math.inf)
+        return float(self.contact_positions[0]), float(self.contact_positions[-1])
+
+    def shapes_at(self, lateral_position: float) -> Tuple[np.ndarray, np.ndarray]:
+        """Mode-shape components (phi_t, phi_n) at a lateral contact position [m].
+
+        Linear interpolation between grid positions; outside the grid is an error.
+        """
+        lo, hi = self.position_range()
+        if not lo - 1e-12 <= lateral_position <= hi + 1e-12:
+            raise ValueError(f'lateral_contact_position {lateral_position:g} m is outside '
+                             f'the range of the modes file [{lo:g}, {hi:g}] m')
+        if self.contact_positions.size <= 1:
+            return self.shape_t[:, 0].copy(), self.shape_n[:, 0].copy()
+        x = self.contact_positions
+        k = int(np.clip(np.searchsorted(x, lateral_position) - 1, 0, x.size - 2))
+        w = (lateral_position - x[k]) / (x[k + 1] - x[k])
+        return ((1 - w) * self.shape_t[:, k] + w * self.shape_t[:, k + 1],
+                (1 - w) * self.shape_n[:, k] + w * self.shape_n[:, k + 1])
+
+    def with_damping_scale(self, scale: float) -> 'WheelModes':
+        """Copy with every damping ratio multiplied by ``scale``."""
+        if scale == 1.0:
+            return self
+        return WheelModes(self.labels, self.frequency, self.damping * scale,
+                          self.nodal_diameters, self.family, self.contact_positions,
+                          self.shape_t, self.shape_n, self.source, self.name)
+
+
+def default_modes_path() -> Path:
+    """Path of the bundled modes file of the representative resilient tram wheel."""
+    return Path(str(resources.files('squeal_ros') / 'data' / DEFAULT_MODES_FILE))
+
+
+def _number(src: str, where: str, key: str, value, low=None, high=None, integer=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise WheelModesError(f'{src}: {where}: {key} must be a number, got {value!r}')
+    if integer and not float(value).is_integer():
+        raise WheelModesError(f'{src}: {where}: {key} must be an integer, got {value!r}')
+    v = float(value)
+    if not math.isfinite(v) or (low is not None and v < low) or (high is not None and v > high):
+        raise WheelModesError(f'{src}: {where}: {key} = {value!r} out of range '
+                              f'[{low if low is not None else "-inf"}, '
+                              f'{high if high is not None else "inf"}]')
+    return v
+
+
+def _shape(src: str, where: str, key: str, value, n_pos: int) -> np.ndarray:
+    if isinstance(value, (list, tuple)):
+        if n_pos == 0:
+            raise WheelModesError(f'{src}: {where}: {key} is a list but the file has no '
+                                  'contact_positions')
+        if len(value) != n_pos:
+            raise WheelModesError(f'{src}: {where}: {key} has {len(value)} values, '
+                                  f'contact_positions has {n_pos}')
+        return np.array([_number(src, where, key, v) for v in value])
+    v = _number(src, where, key, value)
+    return np.full(max(n_pos, 1), v)
+
+
+def parse_wheel_modes(doc, source: str = '<modes>') -> WheelModes:
+    """Validate a parsed modes document and build :class:`WheelModes`."""
+    if not isinstance(doc, dict) or 'modes' not in doc:
+        raise WheelModesError(f'{source}: expected a mapping with a "modes" list')
+    modes = doc['modes']
+    if not isinstance(modes, list) or not modes:
+        raise WheelModesError(f'{source}: "modes" must be a non-empty list')
+    pos = doc.get('contact_positions')
+    if pos is None:
+        positions = np.zeros(0)
+    else:
+        if not isinstance(pos, list) or len(pos) < 2:
+            raise WheelModesError(f'{source}: contact_positions must be a list of at least '
+                                  'two positions [m]')
+        positions = np.array([_number(source, 'contact_positions', 'position', p, -1, 1)
+                              for p in pos])
+        if np.any(np.diff(positions) <= 0):
+            raise WheelModesError(f'{source}: contact_positions must increase strictly')
+    n_pos = positions.size
+    labels, freq, damp, nd, fam, st, sn = [], [], [], [], [], [], []
+    for i, m in enumerate(modes):
+        where = f'mode {i + 1}'
+        if not isinstance(m, dict):
+            raise WheelModesError(f'{source}: {where}: expected a mapping')
+        missing = [k for k in ('label', 'frequency', 'damping', 'nodal_diameters', 'family',
+                               'shape_t', 'shape_n') if k not in m]
+        if missing:
+            raise WheelModesError(f'{source}: {where}: missing {", ".join(missing)}')
+        label = str(m['label'])
+        where = f'mode {label!r}'
+        if label in labels:
+            raise WheelModesError(f'{source}: {where}: duplicate label')
+        labels.append(label)
+        freq.append(_number(source, where, 'frequency', m['frequency'], 1e-3, 1e6))
+        damp.append(_number(source, where, 'damping', m['damping'], 0.0, 1.0))
+        if damp[-1] <= 0.0:
+            raise WheelModesError(f'{source}: {where}: damping must be > 0 (passive wheel)')
+        nd.append(int(_number(source, where, 'nodal_diameters', m['nodal_diameters'], 0, 100,
+                              integer=True)))
+        if m['family'] not in FAMILIES:
+            raise WheelModesError(f'{source}: {where}: family must be one of {FAMILIES}, '
+                                  f'got {m["family"]!r}')
+        fam.append(m['family'])
+        st.append(_shape(source, where, 'shape_t', m['shape_t'], n_pos))
+        sn.append(_shape(source, where, 'shape_n', m['shape_n'], n_pos))
+    wheel = doc.get('wheel') if isinstance(doc.get('wheel'), dict) else {}
+    return WheelModes(labels=tuple(labels), frequency=np.array(freq), damping=np.array(damp),
+                      nodal_diameters=np.array(nd), family=tuple(fam),
+                      contact_positions=positions, shape_t=np.array(st), shape_n=np.array(sn),
+                      source=source, name=str(wheel.get('name', '')))
+
+
+def load_wheel_modes(path: Optional[str | Path] = None) -> WheelModes:
+    """Read and validate a modes file (default: the bundled resilient tram wheel)."""
+    p = default_modes_path() if not path else Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise WheelModesError(f'wheel modes file not found: {p}') from None
+    except OSError as exc:
+        raise WheelModesError(f'cannot read wheel modes file {p}: {exc}') from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise WheelModesError(f'{p}: not valid YAML: {exc}') from None
+    return parse_wheel_modes(doc, str(p))
+
+
+def rotate_shapes(phi_t: np.ndarray, phi_n: np.ndarray,
+                  contact_angle: float) -> Tuple[np.ndarray, np.ndarray]:
+    """Shape components in the contact frame: (y, z) rotated by the contact angle [rad].
+
+    Equivalent to Y_contact = R Y_wheel R^T for the modal mobility (physics.md 11.2).
+    """
+    c, s = math.cos(contact_angle), math.sin(contact_angle)
+    return c * phi_t + s * phi_n, -s * phi_t + c * phi_n
+
+
+def modal_response(s: np.ndarray, omega_r: np.ndarray, zeta_r: np.ndarray) -> np.ndarray:
+    """Modal mobility factors H_r(s) = s / (w_r^2 + s^2 + 2 zeta_r w_r s), shape (modes, s).
+
+    With s = i w this is i w / (w_r^2 - w^2 + 2 i zeta_r w_r w) (mass-normalised modes,
+    viscous modal damping); mobility Y_ij = sum_r phi_ri phi_rj H_r.
+    """
+    s = np.asarray(s)[None, :]
+    wr = omega_r[:, None]
+    return s / (wr * wr + s * s + 2.0 * zeta_r[:, None] * wr * s)
