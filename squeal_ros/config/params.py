@@ -58,18 +58,18 @@ def parameters(config: Optional[SquealConfig] = None) -> List[ParameterInfo]:
 _INFO = {p.name: p for p in parameters()}
 
 
-def parameter_info(name: str) -> ParameterInfo:
-    """Metadata of one parameter by dotted name; ConfigError if unknown."""
+def parameter_info(name: str, value: Any = None) -> ParameterInfo:
+    """Metadata of one parameter by dotted name; ConfigError (naming ``value``) if unknown."""
     try:
         return _INFO[name]
     except KeyError:
-        raise ConfigError(name, None, 'unknown parameter (known groups: '
+        raise ConfigError(name, value, 'unknown parameter (known groups: '
                           + ', '.join(sorted({n.split('.')[0] for n in _INFO})) + ')') from None
 
 
 def coerce(name: str, value: Any) -> Any:
     """Convert ``value`` to the type of parameter ``name`` and check its range."""
-    info = parameter_info(name)
+    info = parameter_info(name, value)
     spec = info.spec
     if info.type is str:
         if not isinstance(value, str):
@@ -190,14 +190,14 @@ def load_config(path: Optional[str | Path] = None, overrides: Iterable[Tuple[str
             if name in _INFO:
                 values[name] = value
             elif strict:
-                parameter_info(name)
+                parameter_info(name, value)
         mf = values.get('wheel.modes_file')
         if isinstance(mf, str) and mf and not Path(mf).is_absolute():
             candidate = Path(path).parent / mf
             if candidate.is_file():
                 values['wheel.modes_file'] = str(candidate)
     for name, value in overrides:
-        info = parameter_info(name)
+        info = parameter_info(name, value)
         if isinstance(value, str) and info.type is not str:
             value = value.strip()
         values[name] = value

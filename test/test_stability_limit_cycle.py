@@ -1,0 +1,148 @@
+"""Closed loop, Nyquist crossings, complex roots, describing function and power balance."""
+
+import math
+
+import numpy as np
+import pytest
+
+from squeal_ros.config import SquealConfig, with_values
+from squeal_ros.model import Predictor
+from squeal_ros.model.contact import kalker_coefficients, solve_contact
+from squeal_ros.model.creep import CreepLaw, linearise
+from squeal_ros.model.friction import FallingFriction
+from squeal_ros.model.limit_cycle import describing_function, solve_amplitudes
+from squeal_ros.model.radiation import a_weighting_db, radiation_efficiency
+
+C_BENCH = 12348.39  # N s/m, the benchmark negative damping
+F0, PHI = 677.0, 0.17
+
+
+def single_mode(modes_file, zeta, phi_n=0.0, freq=F0):
+    return modes_file([{'label': 'm', 'frequency': freq, 'damping': zeta,
+                        'nodal_diameters': 2, 'family': 'axial', 'shape_t': PHI,
+                        'shape_n': phi_n}])
+
+
+def rigid(path, **extra):
+    return Predictor(with_values(SquealConfig(), {'track.model': 'rigid',
+                                                  'wheel.modes_file': path, **extra}))
+
+
+@pytest.mark.parametrize('factor, unstable', [(0.97, True), (1.03, False)])
+def test_single_mode_threshold(modes_file, factor, unstable):
+    # zeta_crit = c phi_t^2 / (2 w)  (physics.md 9.2)
+    zcrit = C_BENCH * PHI ** 2 / (2 * 2 * math.pi * F0)
+    pred = rigid(single_mode(modes_file, factor * zcrit)).predict()
+    assert pred.squeal is unstable
+
+
+def test_growth_rate_and_crossing_without_coupling(modes_file):
+    zeta = 1e-3
+    pred = rigid(single_mode(modes_file, zeta)).predict()
+    (u,) = pred.unstable
+    w = 2 * math.pi * F0
+    # the crossing sits on the modal frequency (tangential contact spring: tiny shift)
+    assert u.frequency_hz == pytest.approx(F0, abs=0.02)
+    # growth rate of the complex root: c phi^2 / 2 - zeta w (physics.md 9.2, 9.6)
+    assert u.growth_rate_per_s == pytest.approx(C_BENCH * PHI ** 2 / 2 - zeta * w, rel=0.03)
+    assert abs(u.root_frequency_hz - F0) < 5.0
+
+
+def test_complex_root_solves_characteristic_equation(modes_file):
+    # two coupled modes (physics.md 9.6 toy); the returned root satisfies 1 - G(s) = 0
+    p = modes_file([
+        {'label': 'a', 'frequency': 678.0, 'damping': 1e-3, 'nodal_diameters': 2,
+         'family': 'axial', 'shape_t': 0.30, 'shape_n': 0.05},
+        {'label': 'b', 'frequency': 1787.0, 'damping': 1e-3, 'nodal_diameters': 3,
+         'family': 'axial', 'shape_t': 0.25, 'shape_n': -0.04}])
+    pr = rigid(p)
+    pred = pr.predict()
+    assert len(pred.unstable) == 2
+    kin = pr.default_kinematics()
+    st = pr._contact_state(kin.normal_load, 0.0, 0.0)
+    lin = pred.linearisation
+    from squeal_ros.model.mobility import loop_terms
+    for u in pred.unstable:
+        s = u.growth_rate_per_s + 2j * math.pi * u.root_frequency_hz
+        A, B0 = loop_terms(*pr.system.total(np.array([s]), st.point))
+        G = lin.c * A + lin.s0 * lin.mu_N * B0
+        assert abs(1 - G[0]) < 1e-6
+        assert u.growth_rate_per_s > 0
+    # normal coupling moves the root away from the crossing (physics.md 9.3)
+    assert abs(pred.unstable[0].root_frequency_hz - pred.unstable[0].frequency_hz) > 5
+
+
+def _benchmark_law():
+    c = solve_contact(50e3, 0.3, 0.0, 0.3, 210e9, 0.3)
+    return CreepLaw.build(c, kalker_coefficients(c.a, c.b, 0.3), 210e9 / 2.6, 20 / 3.6, 0.0,
+                          FallingFriction(0.3, 0.5, 5.0))
+
+
+def test_describing_function_small_amplitude_limit():
+    law = _benchmark_law()
+    v0 = 20 / 3.6 * math.sin(0.04)
+    lin = linearise(law, 0.0, v0, 50e3)
+    nd = describing_function(law, 0.0, v0, 50e3, np.array([1e-4, 1e-3]))
+    assert np.allclose(nd, lin.c, rtol=2e-3)
+
+
+def test_describing_function_closed_form_linear_law():
+    # mu = m0 + m1 |v| (fully saturated, no creep range): closed form of physics.md 10.2
+    class Linear:
+        static_coefficient = 0.3
+        m0, m1 = 0.254, -0.247
+
+        def mu(self, v):
+            return self.m0 + self.m1 * np.abs(v)
+
+        def dmu(self, v):
+            return np.full_like(np.asarray(v, float), self.m1)
+
+    c = solve_contact(50e3, 0.3, 0.0, 0.3, 210e9, 0.3)
+    kal = kalker_coefficients(c.a, c.b, 0.3)
+    law = CreepLaw.build(c, kal, 210e9 / 2.6 * 1e6, 20 / 3.6, 0.0, Linear())  # stiff creep
+    v0, N0 = 0.2222, 50e3
+    for Vh in (0.1, 0.3, 0.6):
+        ref = -N0 * Linear.m1
+        if Vh > v0:
+            ref -= 4 * N0 * Linear.m0 / (math.pi * Vh) * math.sqrt(1 - (v0 / Vh) ** 2)
+        got = describing_function(law, 0.0, v0, N0, np.array([Vh]))[0]
+        assert got == pytest.approx(ref, rel=2e-3)
+
+
+def test_power_balance_amplitude_benchmark_range():
+    # physics.md 10.4: V = (1.005 - 1.015) v0 for R = 100 ... 2000 N s/m
+    law = _benchmark_law()
+    v0 = 20 / 3.6 * math.sin(0.04)
+    V = solve_amplitudes(law, 0.0, v0, 50e3, np.array([100.0, 2000.0]))
+    assert np.all(V / v0 > 1.003) and np.all(V / v0 < 1.016)
+    assert V[1] < V[0]  # more dissipation, smaller cycle
+    # no limit cycle when the structure dissipates more than friction can inject
+    assert np.isnan(solve_amplitudes(law, 0.0, v0, 50e3, np.array([1e5]))[0])
+
+
+def test_limit_cycle_amplitude_follows_steady_slip(modes_file):
+    path = single_mode(modes_file, 1e-3)
+    a = rigid(path).predict().unstable[0]
+    b = rigid(path, **{'kinematics.angle_of_attack': 0.02}).predict().unstable[0]
+    v0a, v0b = 20 / 3.6 * math.sin(0.04), 20 / 3.6 * math.sin(0.02)
+    # the cycle is limited by slip reversal: V ~ v0, less the creep range |v| < v_sat
+    v_sat = 3 * 0.3 * 50e3 * (20 / 3.6) / 6.37e6
+    assert 1.0 < a.slip_amplitude_m_s / v0a < 1.02
+    assert 1.0 - v_sat / v0b < b.slip_amplitude_m_s / v0b < 1.02
+    assert a.amplitude_pp_m_s == pytest.approx(2 * a.amplitude_m_s)
+
+
+def test_a_weighting_values():
+    got = a_weighting_db(np.array([166.0, 678.0, 1000.0, 1787.0, 3139.0]))
+    assert np.allclose(got, [-12.8, -1.5, 0.0, 1.1, 1.2], atol=0.1)
+
+
+def test_radiation_efficiency_limits():
+    # n = 0 axial: low-frequency dipole limit 0.030 (ka)^4, unity at high frequency
+    a, c0 = 0.3, 343.0
+    f = 20.0
+    ka = 2 * math.pi * f * a / c0
+    assert radiation_efficiency(f, 'axial', 0, a, c0) == pytest.approx(0.030 * ka ** 4, rel=0.02)
+    assert radiation_efficiency(20000.0, 'axial', 4, a, c0) > 0.99
+    assert radiation_efficiency(3139.0, 'axial', 4, a, c0) > 0.9

@@ -1,0 +1,171 @@
+"""Wheel modal mobility and rail mobility: file handling, passivity, reciprocity, limits."""
+
+import math
+
+import numpy as np
+import pytest
+
+from squeal_ros.config import RailConfig, TrackConfig
+from squeal_ros.model.mobility import ContactPoint, SystemMobility, rotate_rail
+from squeal_ros.model.track import (BeamSection, ContinuousTrack, DiscreteTrack,
+                                    euler_bernoulli_receptance, timoshenko_receptance)
+from squeal_ros.model.wheel import (WheelModesError, load_wheel_modes, modal_response,
+                                    rotate_shapes)
+
+W = 2 * math.pi * np.geomspace(20, 6500, 800)
+
+
+def test_default_modes_file_content():
+    m = load_wheel_modes()
+    assert m.labels[:4] == ('0L1', '0L2', '0L3', '0L4')
+    assert list(m.nodal_diameters[:4]) == [1, 2, 3, 4]
+    assert set(m.family) == {'axial', 'radial'}
+    # normal component of the axial modes: section rotation x lateral offset, zero at y = 0
+    t0, n0 = m.shapes_at(0.0)
+    t1, n1 = m.shapes_at(0.01)
+    assert np.allclose(n0[:4], 0.0) and np.all(n1[:4] > 0) and np.allclose(t1, t0)
+    assert n1[3] > n1[0]  # the rotation grows with the number of nodal diameters
+
+
+def test_shapes_interpolate_linearly(modes_file):
+    p = modes_file([{'label': 'a', 'frequency': 500.0, 'damping': 1e-3, 'nodal_diameters': 2,
+                     'family': 'axial', 'shape_t': 0.2, 'shape_n': [0.0, 0.1]}],
+                   positions=[-0.01, 0.01])
+    m = load_wheel_modes(p)
+    assert m.shapes_at(0.0)[1][0] == pytest.approx(0.05)
+    with pytest.raises(ValueError, match='outside the range'):
+        m.shapes_at(0.02)
+
+
+@pytest.mark.parametrize('mode, message', [
+    ({'label': 'a', 'frequency': 500.0, 'damping': 1e-3, 'nodal_diameters': 2,
+      'family': 'axial', 'shape_t': 0.2}, 'missing shape_n'),
+    ({'label': 'a', 'frequency': -5.0, 'damping': 1e-3, 'nodal_diameters': 2,
+      'family': 'axial', 'shape_t': 0.2, 'shape_n': 0.0}, 'frequency'),
+    ({'label': 'a', 'frequency': 500.0, 'damping': 0.0, 'nodal_diameters': 2,
+      'family': 'axial', 'shape_t': 0.2, 'shape_n': 0.0}, 'damping must be > 0'),
+    ({'label': 'a', 'frequency': 500.0, 'damping': 1e-3, 'nodal_diameters': 2,
+      'family': 'torsional', 'shape_t': 0.2, 'shape_n': 0.0}, 'family'),
+    ({'label': 'a', 'frequency': 'high', 'damping': 1e-3, 'nodal_diameters': 2,
+      'family': 'axial', 'shape_t': 0.2, 'shape_n': 0.0}, 'must be a number'),
+    ({'label': 'a', 'frequency': 500.0, 'damping': 1e-3, 'nodal_diameters': 2,
+      'family': 'axial', 'shape_t': 0.2, 'shape_n': [0.1, 0.2, 0.3]}, 'has 3 values'),
+])
+def test_malformed_modes_file(modes_file, mode, message):
+    with pytest.raises(WheelModesError, match=message):
+        load_wheel_modes(modes_file([mode], positions=[-0.01, 0.01]))
+
+
+def test_missing_and_invalid_yaml(tmp_path):
+    with pytest.raises(WheelModesError, match='not found'):
+        load_wheel_modes(tmp_path / 'nope.yaml')
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('modes: [unclosed')
+    with pytest.raises(WheelModesError, match='not valid YAML'):
+        load_wheel_modes(bad)
+
+
+def test_wheel_mobility_passive_and_reciprocal():
+    m = load_wheel_modes()
+    H = modal_response(1j * W, m.omega, m.damping)
+    t, n = rotate_shapes(*m.shapes_at(0.02), 0.05)
+    cp = ContactPoint(t, n, 1e9, 1e9, 0.05)
+    tt, tn, nn = SystemMobility.wheel_from_modal(H, cp)
+    assert np.all(tt.real >= 0) and np.all(nn.real >= 0)
+    # positive semi-definite real part of the 2x2 driving-point matrix
+    assert np.all(tt.real * nn.real - tn.real ** 2 >= -1e-18)
+    # reciprocity: the transfer from t to n equals that from n to t by construction of
+    # the modal sum; check it against an explicit sum
+    explicit = np.sum((t * n)[:, None] * H, axis=0)
+    assert np.allclose(tn, explicit)
+
+
+def test_contact_angle_rotation():
+    # a wheel with only vertical (radial) mobility: Y_nn = cos^2 Y_zz, Y_tt = sin^2 Y_zz
+    d = 0.3
+    t, n = rotate_shapes(np.array([0.0]), np.array([1.0]), d)
+    H = modal_response(1j * W[:3], np.array([2 * math.pi * 500]), np.array([0.01]))
+    tt, tn, nn = SystemMobility.wheel_from_modal(H, ContactPoint(t, n, 1, 1, d))
+    assert np.allclose(nn, math.cos(d) ** 2 * H[0]) and np.allclose(tt, math.sin(d) ** 2 * H[0])
+    rt, rtn, rn = rotate_rail(np.ones(1), 2 * np.ones(1), d)
+    assert rt + rn == pytest.approx(3.0) and rtn[0] == pytest.approx(math.cos(d) * math.sin(d))
+
+
+def _section(kappa=0.4, scale=1.0, eta=0.01):
+    E = 210e9 * (1 + 1j * eta)
+    return BeamSection(E, E / 2.6 * scale, kappa, 7.0e-3, 2.1e-5, 7850.0)
+
+
+def test_timoshenko_tends_to_euler_bernoulli():
+    s = 350e6 * (1 + 0.22j) / 0.75
+    # EI kept, I -> 0 (so rho I -> 0 while m = rho A stays 55 kg/m), huge shear stiffness
+    EI = 210e9 * 2.1e-5
+    sec = BeamSection(EI / 1e-9 + 0j, EI / 1e-9 * 1e9, 0.4, 7.0e-3, 1e-9, 7850.0)
+    a_t = timoshenko_receptance(W, sec, s)
+    a_e = euler_bernoulli_receptance(W, EI, 7850.0 * 7.0e-3, s)
+    assert np.allclose(a_t, a_e, rtol=1e-5)
+
+
+def test_winkler_static_limit():
+    s = 350e6 / 0.75
+    EI = 210e9 * 2.1e-5
+    lam = (s / (4 * EI)) ** 0.25
+    a = euler_bernoulli_receptance(np.array([1e-3]), EI, 55.0, s)
+    assert a[0].real == pytest.approx(lam / (2 * s), rel=1e-6)
+
+
+def test_rail_mobility_passive_and_benchmark_magnitudes():
+    tr = ContinuousTrack(RailConfig(), TrackConfig())
+    y_lat, y_vert = tr.mobility(W)
+    assert np.all(y_lat.real >= 0) and np.all(y_vert.real >= 0)
+    # physics.md 12.3 table (vertical, Timoshenko, continuous support)
+    f = np.array([166, 500, 678, 1787, 3139])
+    _, yv = tr.mobility(2 * math.pi * f)
+    assert np.allclose(np.abs(yv), [3.1e-6, 2.1e-5, 9.6e-6, 4.5e-6, 4.1e-6], rtol=0.1)
+
+
+def test_timoshenko_matches_wavenumber_integral():
+    # u(0)/F = (1/2pi) int dk / D(k), D the Timoshenko dynamic stiffness (static condensed)
+    sec = _section(eta=0.05)
+    s = 350e6 * (1 + 0.22j) / 0.75
+    w = 2 * math.pi * 700.0
+    EI = sec.youngs_modulus * sec.second_moment
+    kGA = sec.shear_coefficient * sec.shear_modulus * sec.area
+    rI = sec.density * sec.second_moment
+    k = np.linspace(-400, 400, 400001)
+    # eliminate the rotation: D(k) = kGA k^2 - m w^2 + s - (kGA k)^2 / (EI k^2 + kGA - rI w^2)
+    D = kGA * k ** 2 - sec.mass_per_length * w ** 2 + s - (kGA * k) ** 2 / (
+        EI * k ** 2 + kGA - rI * w ** 2)
+    num = np.trapezoid(1.0 / D, k) / (2 * math.pi)
+    assert timoshenko_receptance(np.array([w]), sec, s)[0] == pytest.approx(num, rel=2e-3)
+
+
+def test_discrete_support_small_spacing_equals_continuous():
+    rail = RailConfig()
+    cont = ContinuousTrack(rail, TrackConfig(support_spacing=0.1, pad_vertical_stiffness=350e6 / 7.5,
+                                             pad_lateral_stiffness=70e6 / 7.5))
+    disc = DiscreteTrack(rail, TrackConfig(model='discrete', support_spacing=0.1,
+                                           pad_vertical_stiffness=350e6 / 7.5,
+                                           pad_lateral_stiffness=70e6 / 7.5,
+                                           discrete_supports=201), 100, 2000, n_table=60)
+    w = 2 * math.pi * np.array([150.0, 400.0, 900.0, 1800.0])
+    for yc, yd in zip(cont.mobility(w), disc.mobility(w)):
+        assert np.allclose(np.abs(yd), np.abs(yc), rtol=0.05)
+
+
+def test_discrete_support_pinned_pinned_resonance():
+    # d = 0.75 m: mid-span mobility peaks near the pinned-pinned frequency (~680 Hz) and
+    # exceeds the continuous-support value there; above a support it is lower
+    rail = RailConfig()
+    mid = DiscreteTrack(rail, TrackConfig(model='discrete', load_position=0.5), 400, 1200,
+                        n_table=80)
+    sup = DiscreteTrack(rail, TrackConfig(model='discrete', load_position=0.0), 400, 1200,
+                        n_table=80)
+    cont = ContinuousTrack(rail, TrackConfig())
+    f = np.linspace(550, 900, 71)
+    w = 2 * math.pi * f
+    y_mid = np.abs(mid.mobility(w)[1])
+    assert 620 < f[np.argmax(y_mid)] < 800
+    k = np.argmax(y_mid)
+    assert y_mid[k] > 2 * abs(cont.mobility(w[k:k + 1])[1][0])
+    assert abs(sup.mobility(w[k:k + 1])[1][0]) < y_mid[k] / 3
