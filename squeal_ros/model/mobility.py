@@ -12,7 +12,7 @@ from typing import Tuple
 
 import numpy as np
 
-from .track import RailMobility
+from .track import RailMobility, RigidTrack
 from .wheel import modal_response
 
 Triple = Tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -43,32 +43,55 @@ def rotate_rail(y_lat: np.ndarray, y_vert: np.ndarray, angle: float) -> Triple:
 class SystemMobility:
     """Evaluates wheel, rail and total contact-frame mobilities at arbitrary ``s``.
 
-    Real frequencies (s = i w) are exact.  For complex s the rail part, which has no pole
-    near the imaginary axis (pad loss factor), is continued by its first-order Taylor
-    expansion about i Im(s); the wheel modal sums and the contact springs are exact.
+    The wheel modal sums and the contact springs are exact at any s.  The rail mobility is
+    smooth on the scale of the frequency grid (pad loss factor 0.22), so it is tabulated
+    once with its derivative on the grid and evaluated by cubic Hermite interpolation in
+    w = Im(s) (relative error far below 1e-3 of the rail mobility), continued off the
+    imaginary axis by its first-order Taylor term dY/ds = -i dY/dw (no rail pole lies near
+    the axis), which keeps the continuation analytic for Newton's method.
     """
 
-    def __init__(self, omega_r: np.ndarray, zeta_r: np.ndarray, rail: RailMobility):
+    def __init__(self, omega_r: np.ndarray, zeta_r: np.ndarray, rail: RailMobility,
+                 omega_table: np.ndarray):
         self.omega_r = omega_r
         self.zeta_r = zeta_r
         self.rail = rail
+        self._w = omega_table
+        self._y = rail.mobility(omega_table)
+        self._rigid = isinstance(rail, RigidTrack)
+        # cubic Hermite coefficients per table interval, lateral and vertical stacked:
+        # Y(t) = c0 + c1 t + c2 t^2 + c3 t^3 on [w_k, w_k+1], t = (w - w_k)/h_k
+        y = np.stack(self._y)
+        dy = np.stack(rail.derivative(omega_table))
+        h = np.diff(omega_table)
+        y0, y1, d0, d1 = y[:, :-1], y[:, 1:], dy[:, :-1] * h, dy[:, 1:] * h
+        self._h = h
+        self._coef = np.stack([y0, d0, 3 * (y1 - y0) - 2 * d0 - d1, 2 * (y0 - y1) + d0 + d1],
+                              axis=-1)  # (2, n - 1, 4)
+
+    def rail_on_table(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Rail (lateral, vertical) mobilities on the table frequencies (exact)."""
+        return self._y
 
     def modal(self, s: np.ndarray) -> np.ndarray:
         """Modal mobility factors H_r(s), shape (modes, len(s))."""
         return modal_response(s, self.omega_r, self.zeta_r)
 
     def rail_yz(self, s: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Rail (lateral, vertical) mobilities at ``s`` (Taylor-continued off the axis)."""
+        """Rail (lateral, vertical) mobilities at ``s`` (table + Taylor off the axis)."""
         s = np.asarray(s, dtype=complex)
-        w = np.abs(s.imag)
-        y_lat, y_vert = self.rail.mobility(w)
-        sigma = s.real
-        if np.any(sigma != 0.0):
-            d_lat, d_vert = self.rail.derivative(w)
-            # dY/ds = -i dY/dw on the imaginary axis
-            y_lat = y_lat - 1j * d_lat * sigma
-            y_vert = y_vert - 1j * d_vert * sigma
-        return y_lat, y_vert
+        if self._rigid:
+            z = np.zeros(s.shape, dtype=complex)
+            return z, z
+        w = np.clip(np.abs(s.imag), self._w[0], self._w[-1])
+        k = np.clip(np.searchsorted(self._w, w) - 1, 0, self._w.size - 2)
+        h = self._h[k]
+        t = (w - self._w[k]) / h
+        c = self._coef[:, k, :]  # (2, m, 4)
+        val = ((c[..., 3] * t + c[..., 2]) * t + c[..., 1]) * t + c[..., 0]
+        der = ((3 * c[..., 3] * t + 2 * c[..., 2]) * t + c[..., 1]) / h
+        out = val - 1j * der * s.real  # dY/ds = -i dY/dw
+        return out[0], out[1]
 
     @staticmethod
     def wheel_from_modal(H: np.ndarray, cp: ContactPoint) -> Triple:

@@ -30,7 +30,7 @@ from .mobility import ContactPoint, SystemMobility, loop_terms
 from .radiation import a_weighting_db, mode_sound_power, power_level_db, radiation_efficiency
 from .results import FrictionState, Instability, Kinematics, Prediction
 from .roots import bracketed_roots
-from .stability import attribute_modes, complex_roots, find_crossings
+from .stability import attribute_modes, complex_roots, find_crossings, single_mode_roots
 from .track import RailMobility, make_track
 from .wheel import WheelModes, WheelModesError, load_wheel_modes, rotate_shapes
 
@@ -94,10 +94,11 @@ class Predictor:
                                     s.coarse_resolution, s.points_per_bandwidth)
         self.track = make_track(cfg.rail, cfg.track, s.min_frequency, s.max_frequency) \
             if _track is None else _track
-        self.system = SystemMobility(self.modes.omega, self.modes.damping, self.track)
+        self.system = SystemMobility(self.modes.omega, self.modes.damping, self.track,
+                                     self.omega)
         self._s = 1j * self.omega
         self._H = self.system.modal(self._s)
-        self._rail = self.track.mobility(self.omega)
+        self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._shear_modulus = cfg.contact.youngs_modulus / (2.0 * (1.0 + cfg.contact.poisson_ratio))
 
@@ -203,14 +204,18 @@ class Predictor:
             return lin.c * A + kB * B0
 
         wc, reg, n_up = find_crossings(self.omega, G, G_at)
-        roots, n_spur = complex_roots(G_at, wc, TWO_PI * cfg.solver.min_frequency * 0.5)
-        unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, loop_parts, kin)
+        imode = attribute_modes(self.system.modal(1j * wc), cp.phi_t, cp.phi_n)
+        start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode],
+                                  cp.phi_t[imode], lin.c)
+        roots, n_spur = complex_roots(G_at, wc, TWO_PI * cfg.solver.min_frequency * 0.5, start)
+        unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode, loop_parts,
+                                      kin)
         return Prediction(kinematics=kin, friction=fr, contact=st.hertz, kalker=st.kalker,
                           linearisation=lin, unstable=unstable, upward_crossings=n_up,
                           spurious_roots=n_spur)
 
     def _limit_cycles(self, st: _ContactState, creep: CreepLaw, lin: Linearisation,
-                      kB: float, wc, reg, roots, loop_parts, kin: Kinematics):
+                      kB: float, wc, reg, roots, imode, loop_parts, kin: Kinematics):
         if wc.size == 0:
             return ()
         cfg = self.config
@@ -245,7 +250,6 @@ class Predictor:
         q = H * (st.point.phi_t[:, None] * Ft + st.point.phi_n[:, None] * Fn)  # modal vel.
         v_t = np.sum(st.point.phi_t[:, None] * q, axis=0)
         v_n = np.sum(st.point.phi_n[:, None] * q, axis=0)
-        imode = attribute_modes(self.system.modal(1j * wc), st.point.phi_t, st.point.phi_n)
         rad = cfg.radiation
         f_lc = w_lc / TWO_PI
         sigma = np.empty((self.modes.frequency.size, wc.size))

@@ -70,18 +70,33 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
 
 
 def complex_roots(G_at: Callable[[np.ndarray], np.ndarray], omega_c: np.ndarray,
-                  min_omega: float) -> tuple[np.ndarray, int]:
-    """Roots of 1 - G(s) = 0 started from s = i omega_c (vectorised Newton).
+                  min_omega: float, start: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+    """Roots of 1 - G(s) = 0 by vectorised Newton, from ``start`` (default s = i omega_c).
+
+    The better of the two starting points (smaller |1 - G|) is used per crossing.
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
     ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
     """
     if omega_c.size == 0:
         return np.zeros(0, dtype=complex), 0
-    z, conv = newton_complex(lambda s: 1.0 - G_at(s), 1j * omega_c)
+    z0 = 1j * omega_c
+    if start is not None:
+        both = G_at(np.concatenate([z0, start]))
+        k = omega_c.size
+        z0 = np.where(np.abs(1 - both[k:]) < np.abs(1 - both[:k]), start, z0)
+    z, conv = newton_complex(lambda s: 1.0 - G_at(s), z0)
     spurious = conv & (np.abs(z.imag) < min_omega)
     ok = conv & ~spurious
     return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious))
+
+
+def single_mode_roots(omega_r: np.ndarray, zeta_r: np.ndarray, phi_t: np.ndarray,
+                      c: float) -> np.ndarray:
+    """Closed-form root of one mode with the negative damper c alone (physics.md 9.2):
+    s^2 + (2 zeta w_r - c phi_t^2) s + w_r^2 = 0, upper half plane (a Newton start)."""
+    b = 0.5 * (2.0 * zeta_r * omega_r - c * phi_t * phi_t)
+    return -b + 1j * np.sqrt(np.maximum(omega_r * omega_r - b * b, 0.0))
 
 
 def attribute_modes(H: np.ndarray, phi_t: np.ndarray, phi_n: np.ndarray) -> np.ndarray:

@@ -1,0 +1,61 @@
+"""Predictor caching and input checks: cached paths give the same result as fresh builds."""
+
+import dataclasses
+
+import pytest
+
+from squeal_ros.config import ConfigError, SquealConfig, with_values
+from squeal_ros.model import FrictionState, Kinematics, Predictor
+
+
+def freqs(pred):
+    return [round(f, 6) for f in pred.frequencies_hz]
+
+
+def test_reconfigured_matches_fresh_predictor():
+    base = Predictor()
+    for change in ({'friction.law': 'constant'}, {'track.model': 'rigid'},
+                   {'contact.tangential_stiffness_factor': 0.83},
+                   {'wheel.damping_scale': 30.0}):
+        cfg = with_values(base.config, change)
+        a, b = base.reconfigured(cfg).predict(), Predictor(cfg).predict()
+        assert freqs(a) == freqs(b), change
+        assert [u.amplitude_m_s for u in a.unstable] == pytest.approx(
+            [u.amplitude_m_s for u in b.unstable])
+
+
+def test_contact_cache_is_keyed_by_load_and_position():
+    p = Predictor()
+    k = p.default_kinematics()
+    first = p.predict(k)
+    other = p.predict(dataclasses.replace(k, normal_load=30e3, lateral_contact_position=0.01))
+    again = p.predict(k)
+    assert freqs(first) == freqs(again)
+    assert other.contact.a < first.contact.a  # smaller load, smaller contact
+    assert Predictor().predict(dataclasses.replace(k, normal_load=30e3,
+                                                   lateral_contact_position=0.01)
+                               ).frequencies_hz == other.frequencies_hz
+
+
+def test_damping_scale_stabilises():
+    assert not Predictor(with_values(SquealConfig(), {'wheel.damping_scale': 1000.0})).predict().squeal
+
+
+@pytest.mark.parametrize('field, value, name', [
+    ('normal_load', -1.0, 'kinematics.normal_load'),
+    ('rolling_speed', float('nan'), 'kinematics.rolling_speed'),
+    ('lateral_contact_position', 0.05, 'kinematics.lateral_contact_position'),
+])
+def test_bad_inputs_name_the_field(field, value, name):
+    p = Predictor()
+    with pytest.raises(ConfigError) as err:
+        p.predict(dataclasses.replace(p.default_kinematics(), **{field: value}))
+    assert err.value.name == name
+    with pytest.raises(ConfigError, match='friction.static_coefficient'):
+        p.predict(None, FrictionState('falling', float('inf'), 0.5, 5.0))
+    assert p.predict().squeal  # still usable
+
+
+def test_kinematics_defaults_from_config():
+    k = Kinematics.from_config(SquealConfig().kinematics)
+    assert k.normal_load == 50e3 and k.angle_of_attack == 0.04
