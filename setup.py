@@ -28,6 +28,8 @@ setup(
         'console_scripts': [
             'squeal-predict = squeal_ros.cli.predict:main',
             'squeal-paper-benchmark = squeal_ros.cli.paper_benchmark:main',
+            'squeal-predictor = squeal_ros.ros.predictor_node:main',
+            'squeal-parameter-table = squeal_ros.ros.parameters:print_parameter_table',
         ],
     },
 )

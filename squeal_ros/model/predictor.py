@@ -108,8 +108,11 @@ class Predictor:
         config = validate(config)
         old = self.config
         same_wheel = config.wheel.modes_file == old.wheel.modes_file
+        # solver.max_rate only paces the ROS node; it does not touch the grid
+        same_solver = dataclasses.replace(config.solver, max_rate=old.solver.max_rate) \
+            == old.solver
         same_grid = same_wheel and config.wheel.damping_scale == old.wheel.damping_scale \
-            and config.solver == old.solver
+            and same_solver
         same_track = same_grid and config.rail == old.rail and config.track == old.track
         new = Predictor.__new__(Predictor)
         if same_track and config.wheel == old.wheel and config.contact == old.contact:
@@ -126,8 +129,7 @@ class Predictor:
             return new
         return Predictor(config, _modes=self.base_modes if same_wheel else None,
                          _track=self.track if (config.rail == old.rail and config.track ==
-                                               old.track and config.solver == old.solver)
-                         else None)
+                                               old.track and same_solver) else None)
 
     # -- inputs -------------------------------------------------------------------------
     def default_kinematics(self) -> Kinematics:

@@ -1,0 +1,498 @@
+"""In-process tests of the squeal_predictor node (real rclpy, no mocks).
+
+Every test gets its own rclpy Context; discovery is OFF, so nodes in one Context talk to each
+other and nothing leaves the process.
+"""
+
+import math
+import os
+import time
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+os.environ.setdefault('ROS_PYTHON_CHECK_FIELDS', '1')
+
+import pytest  # noqa: E402
+
+rclpy = pytest.importorskip('rclpy')
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from lifecycle_msgs.msg import State, Transition  # noqa: E402
+from lifecycle_msgs.srv import ChangeState, GetState  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Bool, Float64, Float64MultiArray  # noqa: E402
+
+from squeal_ros.config import SquealConfig, parameters  # noqa: E402
+from squeal_ros.model import FrictionState, Kinematics  # noqa: E402
+from squeal_ros.ros import conversions as conv  # noqa: E402
+from squeal_ros.ros.parameters import parameter_table_markdown  # noqa: E402
+from squeal_ros.ros.predictor_node import SquealPredictorNode  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BENCHMARK = os.path.join(ROOT, 'config', 'benchmark.yaml')
+EXPECTED_HZ = [165.0, 677.0, 1787.0, 3139.0]
+NODE = 'squeal_predictor'
+
+
+@pytest.fixture
+def ctx():
+    context = Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+class Harness:
+    """The node under test plus a probe node, spun by one executor in the test thread."""
+
+    def __init__(self, context, overrides=(), params_file=True, **node_kwargs):
+        cli = ['--ros-args', '--params-file', BENCHMARK] if params_file else None
+        self.node = SquealPredictorNode(context=context, cli_args=cli,
+                                        parameter_overrides=list(overrides), **node_kwargs)
+        self.probe = rclpy.create_node('probe', context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.executor.add_node(self.probe)
+        self.kin_pub = self.probe.create_publisher(JointState, 'squeal/kinematics', 10)
+        self.fr_pub = self.probe.create_publisher(JointState, 'squeal/friction', 10)
+        self.freqs, self.levels, self.modes, self.alarms, self.diags = [], [], [], [], []
+        p = self.probe
+        p.create_subscription(Float64MultiArray, 'squeal/unstable_frequencies',
+                              self.freqs.append, 10)
+        p.create_subscription(Float64, 'squeal/sound_power_level', self.levels.append, 10)
+        p.create_subscription(JointState, 'squeal/modes', self.modes.append, 10)
+        p.create_subscription(Bool, 'squeal/alarm', self.alarms.append, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        p.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 10)
+        self.params = AsyncParameterClient(p, NODE)
+
+    def spin_until(self, pred, timeout=5.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if pred():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return pred()
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def wait_matched(self):
+        assert self.spin_until(lambda: self.kin_pub.get_subscription_count() > 0 and
+                               self.fr_pub.get_subscription_count() > 0 and
+                               self.node.count_subscribers('/diagnostics') > 0 and
+                               self.node.count_subscribers('squeal/modes') > 0)
+
+    def stamp(self, offset_s=0.0):
+        t = self.node.get_clock().now().nanoseconds + int(offset_s * 1e9)
+        return rclpy.time.Time(nanoseconds=t).to_msg()
+
+    def send_kinematics(self, kin=None, fields=None, stamp=None, msg=None):
+        if msg is None:
+            kin = Kinematics.from_config(SquealConfig().kinematics) if kin is None else kin
+            msg = conv.kinematics_to_joint_state(kin, stamp or self.stamp(), fields=fields)
+        self.kin_pub.publish(msg)
+        return msg
+
+    def predict(self, timeout=5.0, **kw):
+        """Publish kinematics and wait for the resulting frequencies message."""
+        n = len(self.freqs)
+        msg = self.send_kinematics(**kw)
+        assert self.spin_until(lambda: len(self.freqs) > n and len(self.modes) > n and
+                               len(self.levels) > n, timeout), 'no prediction published'
+        return msg
+
+    def status(self, task):
+        for arr in reversed(self.diags):
+            for st in arr.status:
+                if st.name == f'{NODE}: {task}':
+                    return st
+        return None
+
+    def set_params(self, **values):
+        assert self.params.wait_for_services(5.0)
+        fut = self.params.set_parameters([Parameter(k.replace('__', '.'), value=v)
+                                          for k, v in values.items()])
+        assert self.spin_until(fut.done)
+        return fut.result().results
+
+    def close(self):
+        self.executor.shutdown()
+        self.probe.destroy_node()
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def harness(ctx):
+    h = Harness(ctx)
+    h.wait_matched()
+    yield h
+    h.close()
+
+
+def _close(a, b, tol=2.0):
+    return len(a) == len(b) and all(abs(x - y) <= tol for x, y in zip(a, b))
+
+
+# ---------------------------------------------------------------------------- outputs
+def test_benchmark_prediction(harness):
+    h = harness
+    sent = h.predict()
+    freqs = list(h.freqs[-1].data)
+    assert _close(freqs, EXPECTED_HZ), freqs
+    assert freqs == sorted(freqs)
+    modes = h.modes[-1]
+    assert modes.header.stamp == sent.header.stamp
+    assert list(modes.position) == pytest.approx(freqs)
+    assert len(modes.name) == 4 and all(modes.name)
+    assert all(v > 0 for v in modes.velocity)
+    assert len(modes.effort) == 4
+    assert math.isfinite(h.levels[-1].data) and 80.0 < h.levels[-1].data < 160.0
+    assert h.spin_until(lambda: h.alarms and h.alarms[-1].data is True)
+    st = h.spin_until(lambda: h.status('prediction') is not None and
+                      h.status('prediction').level == DiagnosticStatus.WARN)
+    assert st
+    assert isinstance(h.status('prediction').level, bytes)
+    keys = {kv.key: kv.value for kv in h.status('prediction').values}
+    assert keys['unstable_count'] == '4'
+    assert h.node.lifecycle_state == 'active'
+
+
+def test_friction_law_constant_live_makes_it_stable(harness):
+    h = harness
+    h.predict()
+    assert len(h.freqs[-1].data) == 4
+    res = h.set_params(friction__law='constant')
+    assert res[0].successful, res[0].reason
+    assert h.node.config.friction.law == 'constant'
+    # the accepted set triggers a new prediction of the latest state ...
+    assert h.spin_until(lambda: len(h.freqs[-1].data) == 0)
+    # ... and the next input uses it too
+    h.predict()
+    assert list(h.freqs[-1].data) == []
+    assert math.isnan(h.levels[-1].data)
+    assert list(h.modes[-1].name) == []
+    assert h.spin_until(lambda: h.alarms[-1].data is False)
+    res = h.set_params(friction__law='falling')
+    assert res[0].successful
+    h.predict()
+    assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+
+
+@pytest.mark.parametrize('name,value,fragment', [
+    ('kinematics.normal_load', -5.0, 'out of range'),
+    ('friction.law', 'wet', "'falling'"),
+    ('track.model', 'floating', 'rigid'),
+    ('wheel.damping_scale', 0.0, 'out of range'),        # open lower bound: callback
+    ('solver.min_frequency', 7000.0, 'solver.max_frequency'),  # cross-field rule
+    ('kinematics.normal_load', 50000, 'type'),           # integer for a double
+    ('wheel.modes_file', '/nonexistent/modes.yaml', 'not found'),
+    ('inputs.timeout', -1.0, 'out of range'),
+])
+def test_refused_parameter_keeps_model(harness, name, value, fragment):
+    h = harness
+    before = h.node.config
+    predictor = h.node.predictor
+    res = h.set_params(**{name.replace('.', '__'): value})
+    assert not res[0].successful
+    assert fragment in res[0].reason, res[0].reason
+    assert h.node.config == before
+    assert h.node.predictor is predictor
+    h.predict()
+    assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+
+
+def test_accepted_parameter_is_used_and_reuses_model(harness):
+    h = harness
+    h.predict()
+    old = h.node.predictor
+    res = h.set_params(kinematics__rolling_speed=1.0)
+    assert res[0].successful, res[0].reason
+    assert h.node.config.kinematics.rolling_speed == 1.0
+    assert h.node.predictor is not old
+    assert h.node.predictor.omega is old.omega  # frequency grid and caches reused
+    res = h.set_params(solver__max_rate=20.0)
+    assert res[0].successful, res[0].reason
+    assert h.node.config.solver.max_rate == 20.0
+    # a message without rolling_speed uses the new default
+    h.predict(fields=['normal_load', 'angle_of_attack'])
+    assert h.node.last_prediction.kinematics.rolling_speed == 1.0
+    assert h.spin_until(lambda: h.status('prediction') is not None and any(
+        kv.key == 'kinematics.rolling_speed' and kv.value == '1'
+        for kv in h.status('prediction').values))
+
+
+def test_parameters_are_declared_with_descriptors(harness):
+    h = harness
+    names = [p.name for p in parameters()]
+    for n in names + ['autostart', 'inputs.timeout', 'inputs.friction_timeout']:
+        assert h.node.has_parameter(n), n
+    d = h.node.describe_parameter('kinematics.normal_load')
+    assert '[N]' in d.description
+    assert d.floating_point_range[0].from_value == 100.0
+    assert d.floating_point_range[0].to_value == 1e6
+    d = h.node.describe_parameter('track.discrete_supports')
+    assert d.integer_range[0].from_value == 5
+    assert 'rigid' in h.node.describe_parameter('track.model').additional_constraints
+    assert h.node.has_parameter('qos_overrides./squeal/kinematics.subscription.reliability')
+
+
+def test_parameter_table_markdown():
+    table = parameter_table_markdown()
+    lines = table.strip().splitlines()
+    assert lines[0].startswith('| name | default | unit | range | description |')
+    assert len(lines) == 2 + len(parameters()) + 3
+    assert '`kinematics.normal_load`' in table and '`inputs.timeout`' in table
+
+
+# ---------------------------------------------------------------------------- lifecycle
+def test_lifecycle_via_services(ctx):
+    h = Harness(ctx, overrides=[Parameter('autostart', value=False)])
+    try:
+        assert h.node.lifecycle_state == 'unconfigured'
+        change = h.probe.create_client(ChangeState, f'/{NODE}/change_state')
+        get = h.probe.create_client(GetState, f'/{NODE}/get_state')
+        assert change.wait_for_service(5.0) and get.wait_for_service(5.0)
+
+        def transition(tid):
+            fut = change.call_async(ChangeState.Request(transition=Transition(id=tid)))
+            assert h.spin_until(fut.done)
+            return fut.result().success
+
+        def state():
+            fut = get.call_async(GetState.Request())
+            assert h.spin_until(fut.done)
+            return fut.result().current_state.id
+
+        assert transition(Transition.TRANSITION_CONFIGURE)
+        assert state() == State.PRIMARY_STATE_INACTIVE
+        assert h.node.predictor is not None
+        h.wait_matched()
+        h.send_kinematics()
+        h.spin_for(0.3)
+        assert h.freqs == []  # inactive: nothing published
+        assert transition(Transition.TRANSITION_ACTIVATE)
+        assert state() == State.PRIMARY_STATE_ACTIVE
+        h.predict()
+        assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+        assert transition(Transition.TRANSITION_DEACTIVATE)
+        assert state() == State.PRIMARY_STATE_INACTIVE
+        n = len(h.freqs)
+        h.send_kinematics()
+        h.spin_for(0.3)
+        assert len(h.freqs) == n
+        assert transition(Transition.TRANSITION_CLEANUP)
+        assert state() == State.PRIMARY_STATE_UNCONFIGURED
+        assert h.node.predictor is None
+        # a second configure works (QoS override parameters already declared)
+        assert transition(Transition.TRANSITION_CONFIGURE)
+        assert transition(Transition.TRANSITION_ACTIVATE)
+        h.wait_matched()
+        h.predict()
+        assert transition(Transition.TRANSITION_ACTIVE_SHUTDOWN)
+        assert state() == State.PRIMARY_STATE_FINALIZED
+        assert h.node.predictor is None
+    finally:
+        h.close()
+
+
+# ---------------------------------------------------------------------------- bad inputs
+def _msg(names, positions, velocity=(), effort=()):
+    m = JointState()
+    m.name = list(names)
+    m.position = [float(x) for x in positions]
+    m.velocity = [float(x) for x in velocity]
+    m.effort = [float(x) for x in effort]
+    return m
+
+
+BAD_INPUTS = [
+    ('nan_speed', _msg(['rolling_speed'], [math.nan]), 'kinematics.rolling_speed', 'nan'),
+    ('inf_load', _msg(['normal_load'], [math.inf]), 'kinematics.normal_load', 'inf'),
+    ('negative_speed', _msg(['rolling_speed'], [-3.0]), 'kinematics.rolling_speed', '-3.0'),
+    ('negative_load', _msg(['normal_load'], [-100.0]), 'kinematics.normal_load', '-100.0'),
+    ('angle_range', _msg(['angle_of_attack'], [0.5]), 'kinematics.angle_of_attack', '0.5'),
+    ('position_range', _msg(['lateral_contact_position'], [0.3]),
+     'kinematics.lateral_contact_position', '0.3'),
+    ('length_mismatch', _msg(['rolling_speed', 'normal_load'], [5.0]),
+     'squeal/kinematics.position', '1'),
+    ('velocity_mismatch', _msg(['rolling_speed'], [5.0], velocity=[1.0, 2.0]),
+     'squeal/kinematics.velocity', '2'),
+    ('unknown_name', _msg(['speed'], [5.0]), 'squeal/kinematics.name', "'speed'"),
+    ('duplicate_name', _msg(['normal_load', 'normal_load'], [5e4, 6e4]),
+     'squeal/kinematics.name', "'normal_load'"),
+]
+
+
+@pytest.mark.parametrize('case,msg,field,value', BAD_INPUTS, ids=[c[0] for c in BAD_INPUTS])
+def test_bad_kinematics_refused(harness, case, msg, field, value):
+    h = harness
+    h.predict()
+    n = len(h.freqs)
+    msg.header.stamp = h.stamp()
+    h.send_kinematics(msg=msg)
+
+    def refused():
+        st = h.status('inputs')
+        return st is not None and st.level == DiagnosticStatus.ERROR and field in st.message
+
+    assert h.spin_until(refused), h.status('inputs')
+    st = h.status('inputs')
+    assert value in st.message, st.message
+    assert h.status('prediction').level == DiagnosticStatus.ERROR
+    assert len(h.freqs) == n  # no prediction from the bad message
+    assert h.node.counts['rejected'] == 1
+    # the node keeps answering and the error clears with the next good message
+    h.predict()
+    assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+    assert h.spin_until(lambda: h.status('inputs').level == DiagnosticStatus.OK)
+
+
+def test_bad_friction_refused(harness):
+    h = harness
+    h.wait_matched()
+    m = _msg(['friction_coefficient'], [-0.2])
+    m.header.stamp = h.stamp()
+    h.fr_pub.publish(m)
+    assert h.spin_until(lambda: h.status('inputs') is not None and
+                        'friction.static_coefficient' in h.status('inputs').message)
+    assert h.status('inputs').level == DiagnosticStatus.ERROR
+    assert h.freqs == []
+
+
+def test_stale_input_refused(harness):
+    h = harness
+    h.predict()
+    n = len(h.freqs)
+    h.send_kinematics(stamp=h.stamp(-5.0))  # inputs.timeout defaults to 1 s
+    assert h.spin_until(lambda: h.status('inputs') is not None and
+                        'stale' in h.status('inputs').message)
+    st = h.status('inputs')
+    assert 'squeal/kinematics.header.stamp' in st.message
+    assert st.level == DiagnosticStatus.WARN
+    assert len(h.freqs) == n
+    h.predict()
+
+
+def test_friction_input_and_timeout(ctx):
+    h = Harness(ctx, overrides=[Parameter('inputs.friction_timeout', value=0.5)])
+    try:
+        h.wait_matched()
+        # a measured friction coefficient is used ...
+        fr = FrictionState.from_config(SquealConfig().friction)
+        h.fr_pub.publish(conv.friction_to_joint_state(fr, h.stamp(),
+                                                      fields=['friction_coefficient']))
+        assert h.spin_until(lambda: h.freqs)
+        assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+        low = conv.friction_to_joint_state(
+            FrictionState('falling', 0.05, 0.5, 5.0), h.stamp(), fields=['friction_coefficient'])
+        n = len(h.freqs)
+        h.fr_pub.publish(low)
+        assert h.spin_until(lambda: len(h.freqs) > n)
+        assert h.node.last_prediction.friction.static_coefficient == 0.05
+        # ... until it is older than inputs.friction_timeout: WARN, parameters used again
+        h.spin_for(0.6)
+        h.predict()
+        assert h.node.last_prediction.friction.static_coefficient == 0.3
+        assert h.spin_until(lambda: h.status('inputs').level == DiagnosticStatus.WARN and
+                            'friction' in h.status('inputs').message, 3.0)
+        keys = {kv.key: kv.value for kv in h.status('inputs').values}
+        assert 'friction.static_coefficient' in keys['defaults']
+    finally:
+        h.close()
+
+
+def test_defaults_listed_in_diagnostics(harness):
+    h = harness
+    h.predict(fields=['rolling_speed', 'normal_load'])
+    assert h.spin_until(lambda: h.status('inputs') is not None and
+                        h.status('inputs').level == DiagnosticStatus.OK and
+                        'defaults' in h.status('inputs').message)
+    keys = {kv.key: kv.value for kv in h.status('inputs').values}
+    assert 'kinematics.angle_of_attack' in keys['defaults']
+    assert 'kinematics.rolling_speed' not in keys['defaults']
+    assert 'friction.static_coefficient' in keys['defaults']
+
+
+def test_rate_cap_drops_backlog(ctx):
+    h = Harness(ctx, overrides=[Parameter('solver.max_rate', value=4.0)])
+    try:
+        h.wait_matched()
+        t0 = time.monotonic()
+        for _ in range(30):
+            h.send_kinematics()
+            h.spin_for(0.01)
+        elapsed = time.monotonic() - t0
+        h.spin_for(0.5)  # the last pending message is predicted within 1/max_rate
+        counts = h.node.counts
+        assert counts['dropped'] > 0
+        assert counts['predictions'] <= 4.0 * (elapsed + 0.5) + 2
+        assert counts['accepted'] + counts['dropped'] == counts['received']
+        assert counts['received'] > 10
+        assert h.node.last_prediction is not None
+        st = h.status('solver')
+        assert st is not None
+        assert {kv.key for kv in st.values} >= {'dropped', 'compute_time_ms'}
+    finally:
+        h.close()
+
+
+def test_sim_time_stamps(ctx):
+    from rosgraph_msgs.msg import Clock
+    h = Harness(ctx, overrides=[Parameter('use_sim_time', value=True)])
+    try:
+        clock_pub = h.probe.create_publisher(Clock, '/clock', 10)
+        assert h.spin_until(lambda: clock_pub.get_subscription_count() > 0)
+        t = rclpy.time.Time(seconds=1000).to_msg()
+        clock_pub.publish(Clock(clock=t))
+        assert h.spin_until(lambda: h.node.get_clock().now().nanoseconds == 1000 * 10 ** 9)
+        h.wait_matched()
+        sent = h.predict(stamp=rclpy.time.Time(seconds=999.5).to_msg())
+        assert h.modes[-1].header.stamp == sent.header.stamp
+        # a stamp 5 s behind the simulated clock is stale
+        n = len(h.freqs)
+        h.send_kinematics(stamp=rclpy.time.Time(seconds=995).to_msg())
+        assert h.spin_until(lambda: h.status('inputs') is not None and
+                            'stale' in h.status('inputs').message)
+        assert len(h.freqs) == n
+    finally:
+        h.close()
+
+
+def test_invalid_params_file_value_fails_construction(ctx):
+    from squeal_ros.config import ConfigError
+    with pytest.raises(ConfigError, match='friction.law'):
+        SquealPredictorNode(context=ctx, parameter_overrides=[
+            Parameter('friction.law', value='sticky')])
+
+
+def test_integer_override_for_double_parameter_is_accepted(ctx):
+    node = SquealPredictorNode(context=ctx, parameter_overrides=[
+        Parameter('kinematics.normal_load', value=40000), Parameter('autostart', value=False)])
+    try:
+        assert node.get_parameter('kinematics.normal_load').value == 40000.0
+        assert node.config.kinematics.normal_load == 40000.0
+    finally:
+        node.destroy_node()
+
+
+# ---------------------------------------------------------------------------- conversions
+def test_conversions_round_trip():
+    kin = Kinematics(5.0, 0.03, 30.0, 4e4, 0.001, 0.01, 0.0)
+    msg = conv.kinematics_to_joint_state(kin)
+    back, measured = conv.kinematics_from_joint_state(
+        msg, Kinematics.from_config(SquealConfig().kinematics))
+    assert back == kin and set(measured) == set(conv.KINEMATICS_NAMES)
+    fr = FrictionState('falling', 0.4, 0.6, 3.0)
+    back, measured = conv.friction_from_joint_state(
+        conv.friction_to_joint_state(fr), FrictionState.from_config(SquealConfig().friction))
+    assert back == fr
+    with pytest.raises(conv.InputError, match='duplicated'):
+        conv.kinematics_from_joint_state(_msg(['normal_load'] * 2, [1.0, 2.0]), kin)

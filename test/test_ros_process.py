@@ -1,0 +1,106 @@
+"""Cross-process test: ``squeal-predictor`` as a subprocess, talking over DDS (localhost)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+os.environ.setdefault('ROS_PYTHON_CHECK_FIELDS', '1')
+
+import pytest  # noqa: E402
+
+rclpy = pytest.importorskip('rclpy')
+
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
+
+from squeal_ros.config import SquealConfig  # noqa: E402
+from squeal_ros.model import Kinematics  # noqa: E402
+from squeal_ros.ros import conversions as conv  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXE = os.path.join(ROOT, '.venv', 'bin', 'squeal-predictor')
+if not os.path.exists(EXE):
+    EXE = os.path.join(os.path.dirname(sys.executable), 'squeal-predictor')
+DOMAIN_ID = 57
+NS = f'/proc_test_{os.getpid()}'  # unique, in case several runs share the domain
+
+
+@pytest.fixture
+def predictor_process():
+    if not os.path.exists(EXE):
+        pytest.skip('squeal-predictor is not installed (pip install -e .)')
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1')
+    proc = subprocess.Popen(
+        [EXE, '--ros-args', '--params-file', os.path.join(ROOT, 'config', 'benchmark.yaml'),
+         '-r', f'__ns:={NS}', '-p', 'inputs.timeout:=0.0'],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    yield proc
+    if proc.poll() is None:
+        proc.kill()
+        proc.communicate()
+
+
+def test_process_over_dds(predictor_process, monkeypatch):
+    proc = predictor_process
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN_ID)
+    try:
+        node = rclpy.create_node('process_probe', context=ctx, namespace=NS)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        freqs = []
+        node.create_subscription(Float64MultiArray, 'squeal/unstable_frequencies',
+                                 freqs.append, 10)
+        pub = node.create_publisher(JointState, 'squeal/kinematics', 10)
+
+        def spin_until(pred, timeout):
+            end = time.monotonic() + timeout
+            while time.monotonic() < end and not pred():
+                assert proc.poll() is None, proc.communicate()
+                ex.spin_once(timeout_sec=0.05)
+            return pred()
+
+        assert spin_until(lambda: pub.get_subscription_count() > 0 and
+                          node.count_publishers('squeal/unstable_frequencies') > 0, 20.0)
+        kin = Kinematics.from_config(SquealConfig().kinematics)
+
+        def predict():
+            n = len(freqs)
+            deadline = time.monotonic() + 10.0
+            while time.monotonic() < deadline:  # reliable pub; repeat in case of late match
+                pub.publish(conv.kinematics_to_joint_state(kin))
+                if spin_until(lambda: len(freqs) > n, 1.0):
+                    return list(freqs[-1].data)
+            raise AssertionError('no prediction from the subprocess')
+
+        got = predict()
+        assert [round(f) for f in got] == pytest.approx([165, 677, 1787, 3139], abs=2)
+
+        params = AsyncParameterClient(node, f'{NS}/squeal_predictor')
+        assert params.wait_for_services(10.0)
+        fut = params.set_parameters([Parameter('friction.law', value='constant'),
+                                     Parameter('kinematics.normal_load', value=-1.0)])
+        assert spin_until(fut.done, 10.0)
+        res = fut.result().results
+        assert res[0].successful, res[0].reason
+        assert not res[1].successful and 'out of range' in res[1].reason
+        assert predict() == []
+        ex.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=15)
+    assert proc.returncode == 0, err
+    assert 'Traceback' not in err, err
+    assert 'Traceback' not in out, out
