@@ -28,6 +28,7 @@ setup(
         'console_scripts': [
             'squeal-predict = squeal_ros.cli.predict:main',
             'squeal-paper-benchmark = squeal_ros.cli.paper_benchmark:main',
+            'squeal-simulate = squeal_ros.cli.simulate:main',
             'squeal-predictor = squeal_ros.ros.predictor_node:main',
             'squeal-parameter-table = squeal_ros.ros.parameters:print_parameter_table',
         ],

@@ -44,7 +44,6 @@ def main():
     ap.add_argument('--track', default='continuous', choices=['rigid', 'continuous', 'discrete'])
     args = ap.parse_args()
     cfg = with_values(SquealConfig(), {'track.model': args.track})
-    tracemalloc.start()
     p = Predictor(cfg)
     k0, f0 = p.default_kinematics(), p.default_friction()
     p.predict(k0, f0)
@@ -76,8 +75,12 @@ def main():
     report('(a) friction/speed/AoA change (cached contact)', timeit(case_a, args.n), ref)
     report('(b) load/contact position change', timeit(case_b, args.n), ref)
     report(f'(c) naive: new Predictor per call ({n_naive} calls)', tc)
+    tracemalloc.start()  # separate pass: tracing slows Python, so it is not timed
+    for i in range(20):
+        case_b(i)
+    Predictor(cfg).predict()
     cur, peak = tracemalloc.get_traced_memory()
-    print(f'peak Python memory (tracemalloc) {peak / 2 ** 20:.1f} MiB, current {cur / 2 ** 20:.1f} '
+    print(f'peak Python memory of 20 predictions + 1 build (tracemalloc) {peak / 2 ** 20:.1f} MiB, current {cur / 2 ** 20:.1f} '
           f'MiB; max RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f} MiB')
 
 

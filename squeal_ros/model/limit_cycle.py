@@ -19,10 +19,10 @@ import numpy as np
 from .creep import CreepLaw
 from .roots import bracketed_roots
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 # amplitude table, in units of |v0|: dense just above v0 where N_DF falls steeply
-_U_TABLE = np.concatenate([[0.05, 0.2, 0.5, 0.8, 0.9, 0.95, 0.98, 0.99, 0.995, 1.0],
-                           1.0 + np.geomspace(1e-5, 60.0, 70)])
+_U_TABLE = np.concatenate([[0.05, 0.3, 0.6, 0.8, 0.9, 0.95, 0.98, 0.99, 1.0],
+                           1.0 + np.geomspace(1e-4, 60.0, 36)])
 
 
 def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float,
@@ -51,12 +51,24 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     return F1 / V
 
 
-def amplitude_table(law: CreepLaw, v_x: float, v0: float,
-                    normal_load: float) -> tuple[np.ndarray, np.ndarray]:
+# a short table covering the usual falling branch (just above v0), tried first
+_U_SHORT = np.array([0.9, 0.97, 0.99, 1.0, 1.003, 1.01, 1.03, 1.1])
+
+
+def amplitude_table(law: CreepLaw, v_x: float, v0: float, normal_load: float,
+                    short: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(V, N_DF(V)) on a table of amplitudes around and above |v0| (one vectorised call)."""
     scale = max(abs(v0), 1e-3)
-    V = _U_TABLE * scale
+    V = (_U_SHORT if short else _U_TABLE) * scale
     return V, describing_function(law, v_x, v0, normal_load, V)
+
+
+def _falling_brackets(V: np.ndarray, N: np.ndarray, target: np.ndarray):
+    """Index k of the first table step after the maximum with N[k] < target (or -1)."""
+    kmax = int(np.argmax(N))
+    below = N[kmax:][None, :] < target[:, None]
+    ok = below.any(axis=1) & (target < N[kmax]) & (kmax < N.size - 1)
+    return np.where(ok, kmax + np.argmax(below, axis=1), -1), kmax
 
 
 def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
@@ -70,14 +82,17 @@ def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
     out = np.full(target.shape, np.nan)
     if target.size == 0:
         return out
-    V, N = amplitude_table(law, v_x, v0, normal_load)
-    kmax = int(np.argmax(N))
-    tail = N[kmax:]
-    below = tail[None, :] < target[:, None]
-    has = below.any(axis=1) & (target < N[kmax])
+    # the short table brackets the usual case; it is trusted only if its maximum is an
+    # interior point (the peak of N_DF just below v0 lies inside it)
+    V, N = amplitude_table(law, v_x, v0, normal_load, short=True)
+    k, kmax = _falling_brackets(V, N, target)
+    if kmax == 0 or np.any(k < 0):
+        V, N = amplitude_table(law, v_x, v0, normal_load)
+        k, kmax = _falling_brackets(V, N, target)
+    has = k > 0
     if not has.any():
         return out
-    k = kmax + np.argmax(below[has], axis=1)
+    k = k[has]
     tgt = target[has]
     lo, hi = V[k - 1], V[k]
     out[has] = bracketed_roots(

@@ -33,9 +33,16 @@ class ContactPoint:
     k_n: float
     contact_angle: float
 
+    def __post_init__(self):
+        # products of shape components (tt, tn, nn) x modes, used by every modal sum
+        object.__setattr__(self, 'weights', np.stack(
+            [self.phi_t * self.phi_t, self.phi_t * self.phi_n, self.phi_n * self.phi_n]))
+
 
 def rotate_rail(y_lat: np.ndarray, y_vert: np.ndarray, angle: float) -> Triple:
     """Rail mobility diag(lateral, vertical) in (y, z) rotated into the contact frame."""
+    if angle == 0.0:
+        return y_lat, np.zeros_like(y_lat), y_vert
     c, s = math.cos(angle), math.sin(angle)
     return c * c * y_lat + s * s * y_vert, c * s * (y_vert - y_lat), s * s * y_lat + c * c * y_vert
 
@@ -83,21 +90,49 @@ class SystemMobility:
         if self._rigid:
             z = np.zeros(s.shape, dtype=complex)
             return z, z
-        w = np.clip(np.abs(s.imag), self._w[0], self._w[-1])
-        k = np.clip(np.searchsorted(self._w, w) - 1, 0, self._w.size - 2)
+        w = np.minimum(np.maximum(np.abs(s.imag), self._w[0]), self._w[-1])
+        k = np.minimum(np.maximum(np.searchsorted(self._w, w) - 1, 0), self._w.size - 2)
         h = self._h[k]
         t = (w - self._w[k]) / h
         c = self._coef[:, k, :]  # (2, m, 4)
-        val = ((c[..., 3] * t + c[..., 2]) * t + c[..., 1]) * t + c[..., 0]
-        der = ((3 * c[..., 3] * t + 2 * c[..., 2]) * t + c[..., 1]) / h
-        out = val - 1j * der * s.real  # dY/ds = -i dY/dw
+        c0, c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
+        out = ((c3 * t + c2) * t + c1) * t + c0
+        if np.any(s.real):
+            der = ((3 * c3 * t + 2 * c2) * t + c1) / h
+            out = out - 1j * der * s.real  # dY/ds = -i dY/dw
         return out[0], out[1]
+
+    def rail_taylor(self, omega0: np.ndarray) -> np.ndarray:
+        """Value, first and second w-derivatives of the rail mobilities at ``omega0``.
+
+        Shape (2, len(omega0), 3): [lateral, vertical] x points x [Y, dY/dw, d2Y/dw2].
+        """
+        w = np.minimum(np.maximum(np.asarray(omega0, dtype=float), self._w[0]), self._w[-1])
+        k = np.minimum(np.maximum(np.searchsorted(self._w, w) - 1, 0), self._w.size - 2)
+        h = self._h[k]
+        t = (w - self._w[k]) / h
+        c = self._coef[:, k, :]
+        c0, c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
+        return np.stack([((c3 * t + c2) * t + c1) * t + c0,
+                         ((3 * c3 * t + 2 * c2) * t + c1) / h,
+                         (6 * c3 * t + 2 * c2) / (h * h)], axis=-1)
+
+    @staticmethod
+    def rail_from_taylor(taylor: np.ndarray, s: np.ndarray,
+                         omega0: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Rail mobilities at complex ``s`` from the expansion about i omega0.
+
+        Y(s) = Y + (-i Y')(s - i w0) + (-Y''/2)(s - i w0)^2 (d/ds = -i d/dw): a polynomial
+        in s, hence analytic, so Newton's method converges quadratically.
+        """
+        ds = np.asarray(s, dtype=complex) - 1j * omega0
+        y = taylor[..., 0] - 1j * taylor[..., 1] * ds - 0.5 * taylor[..., 2] * ds * ds
+        return y[0], y[1]
 
     @staticmethod
     def wheel_from_modal(H: np.ndarray, cp: ContactPoint) -> Triple:
         """Wheel mobility (tt, tn, nn) from modal factors and contact-frame shapes."""
-        w = np.stack([cp.phi_t * cp.phi_t, cp.phi_t * cp.phi_n, cp.phi_n * cp.phi_n])
-        tt, tn, nn = w @ H
+        tt, tn, nn = cp.weights @ H
         return tt, tn, nn
 
     def total(self, s: np.ndarray, cp: ContactPoint, H: np.ndarray | None = None,

@@ -27,7 +27,7 @@ from .creep import CreepLaw, Linearisation, linearise, steady_slip
 from .friction import make_friction_law
 from .limit_cycle import solve_amplitudes
 from .mobility import ContactPoint, SystemMobility, loop_terms
-from .radiation import a_weighting_db, mode_sound_power, power_level_db, radiation_efficiency
+from .radiation import a_weighting_db, mode_sound_power, power_level_db, radiation_parameters
 from .results import FrictionState, Instability, Kinematics, Prediction
 from .roots import bracketed_roots
 from .stability import attribute_modes, complex_roots, find_crossings, single_mode_roots
@@ -66,6 +66,7 @@ class _ContactState:
     phi_radial: np.ndarray
     A: np.ndarray  # Ytt_c on the grid
     B0: np.ndarray  # Ynt/Ynn on the grid
+    coupled: bool  # any tangential-normal cross mobility (wheel or rotated rail)
 
 
 class Predictor:
@@ -101,6 +102,19 @@ class Predictor:
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._shear_modulus = cfg.contact.youngs_modulus / (2.0 * (1.0 + cfg.contact.poisson_ratio))
+        self._set_radiation()
+
+    def _set_radiation(self) -> None:
+        """Per-mode radiation constants (placeholder sigma parameters, areas, family)."""
+        cfg = self.config
+        pars = [radiation_parameters(fam, int(n), cfg.wheel.rolling_radius,
+                                     cfg.radiation.speed_of_sound)
+                for fam, n in zip(self.modes.family, self.modes.nodal_diameters)]
+        self._rad_p = np.array([p for p, _ in pars])
+        self._rad_fc = np.array([fc for _, fc in pars])
+        self._axial = np.array([fam == 'axial' for fam in self.modes.family])
+        self._rad_area = np.where(self._axial, cfg.radiation.axial_area,
+                                  cfg.radiation.radial_area)
 
     # -- configuration ------------------------------------------------------------------
     def reconfigured(self, config: SquealConfig) -> 'Predictor':
@@ -119,6 +133,7 @@ class Predictor:
             new.__dict__.update(self.__dict__)
             new.config = config
             new._contacts = self._contacts  # contact states stay valid
+            new._set_radiation()
             return new
         if same_track:
             new.__dict__.update(self.__dict__)
@@ -126,6 +141,7 @@ class Predictor:
             new._contacts = OrderedDict()
             new._shear_modulus = config.contact.youngs_modulus / (
                 2.0 * (1.0 + config.contact.poisson_ratio))
+            new._set_radiation()
             return new
         return Predictor(config, _modes=self.base_modes if same_wheel else None,
                          _track=self.track if (config.rail == old.rail and config.track ==
@@ -170,7 +186,7 @@ class Predictor:
         cp = ContactPoint(phi_t, phi_n, k_t, hz.k_n, angle)
         tt, tn, nn = self.system.total(self._s, cp, self._H, self._rail)
         A, B0 = loop_terms(tt, tn, nn)
-        st = _ContactState(hz, kal, cp, phi_y, phi_z, A, B0)
+        st = _ContactState(hz, kal, cp, phi_y, phi_z, A, B0, bool(np.any(B0 != 0.0)))
         self._contacts[key] = st
         if len(self._contacts) > 16:
             self._contacts.popitem(last=False)
@@ -209,36 +225,53 @@ class Predictor:
         imode = attribute_modes(self.system.modal(1j * wc), cp.phi_t, cp.phi_n)
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode],
                                   cp.phi_t[imode], lin.c)
-        roots, n_spur = complex_roots(G_at, wc, TWO_PI * cfg.solver.min_frequency * 0.5, start)
+        taylor = self.system.rail_taylor(wc)
+
+        def G_near(s, idx):
+            # rail continued by its Taylor polynomial about the crossing each point belongs to
+            rail = self.system.rail_from_taylor(taylor[:, idx], s, wc[idx])
+            A, B0 = loop_terms(*self.system.total(s, cp, rail=rail))
+            return lin.c * A + kB * B0
+
+        roots, n_spur = complex_roots(G_near, wc, TWO_PI * cfg.solver.min_frequency * 0.5,
+                                      start)
         unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode, loop_parts,
                                       kin)
         return Prediction(kinematics=kin, friction=fr, contact=st.hertz, kalker=st.kalker,
                           linearisation=lin, unstable=unstable, upward_crossings=n_up,
                           spurious_roots=n_spur)
 
+    def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,
+                             loop_parts) -> np.ndarray:
+        """Frequencies of the first-harmonic balance, Im[(1 - kB B0)/A] = 0, near each
+        crossing; without normal coupling (B = 0) they are the crossings themselves."""
+        w_lc = wc.copy()
+        if kB == 0.0 or not st.coupled:
+            return w_lc
+        Q = (1.0 - kB * st.B0) / st.A
+        sgn = np.sign(Q.imag)
+        changes = np.flatnonzero(sgn[:-1] != sgn[1:])
+        if not changes.size:
+            return w_lc
+        ic = np.searchsorted(self.omega, wc)
+        pick = changes[np.argmin(np.abs(changes[None, :] - ic[:, None]), axis=1)]
+        near = np.abs(self.omega[pick] - wc) < 0.05 * wc
+        if near.any():
+            p = pick[near]
+
+            def im_q(w, idx):
+                A, B0 = loop_parts(1j * w)
+                return ((1.0 - kB * B0) / A).imag
+
+            w_lc[near] = bracketed_roots(im_q, self.omega[p], self.omega[p + 1],
+                                         Q.imag[p], Q.imag[p + 1], xtol=TWO_PI * 1e-4)
+        return w_lc
+
     def _limit_cycles(self, st: _ContactState, creep: CreepLaw, lin: Linearisation,
                       kB: float, wc, reg, roots, imode, loop_parts, kin: Kinematics):
         if wc.size == 0:
             return ()
-        cfg = self.config
-        # frequency of the first-harmonic balance: Im[(1 - kB B0)/A] = 0 near each crossing
-        Q = (1.0 - kB * st.B0) / st.A
-        ic = np.searchsorted(self.omega, wc)
-        sgn = np.sign(Q.imag)
-        changes = np.flatnonzero(sgn[:-1] != sgn[1:])
-        w_lc = wc.copy()
-        if changes.size:
-            pick = changes[np.argmin(np.abs(changes[None, :] - ic[:, None]), axis=1)]
-            near = np.abs(self.omega[pick] - wc) < 0.05 * wc
-            if near.any():
-                p = pick[near]
-
-                def im_q(w, idx):
-                    A, B0 = loop_parts(1j * w)
-                    return ((1.0 - kB * B0) / A).imag
-
-                w_lc[near] = bracketed_roots(im_q, self.omega[p], self.omega[p + 1],
-                                             Q.imag[p], Q.imag[p + 1], xtol=TWO_PI * 1e-4)
+        w_lc = self._balance_frequencies(st, kB, wc, loop_parts)
         s_lc = 1j * w_lc
         tt, tn, nn = self.system.total(s_lc, st.point)
         A, B0 = loop_terms(tt, tn, nn)
@@ -250,20 +283,15 @@ class Predictor:
         Fn = -(tn / nn) * Ft
         H = self.system.modal(s_lc)  # (modes, k)
         q = H * (st.point.phi_t[:, None] * Ft + st.point.phi_n[:, None] * Fn)  # modal vel.
-        v_t = np.sum(st.point.phi_t[:, None] * q, axis=0)
-        v_n = np.sum(st.point.phi_n[:, None] * q, axis=0)
-        rad = cfg.radiation
+        v_t = st.point.phi_t @ q
+        v_n = st.point.phi_n @ q
         f_lc = w_lc / TWO_PI
-        sigma = np.empty((self.modes.frequency.size, wc.size))
-        area = np.empty(self.modes.frequency.size)
-        v_mode = np.empty_like(sigma)
-        for r, fam in enumerate(self.modes.family):
-            sigma[r] = radiation_efficiency(f_lc, fam, int(self.modes.nodal_diameters[r]),
-                                            cfg.wheel.rolling_radius, rad.speed_of_sound)
-            area[r] = rad.axial_area if fam == 'axial' else rad.radial_area
-            shape = st.phi_axial[r] if fam == 'axial' else st.phi_radial[r]
-            v_mode[r] = np.abs(q[r]) * abs(shape)
-        power = np.sum(mode_sound_power(v_mode, sigma, area[:, None], rad.shape_factor,
+        sigma = 1.0 / (1.0 + (self._rad_fc[:, None] / f_lc[None, :]) ** self._rad_p[:, None])
+        # radiating velocity of each mode: axial component for axial modes, radial else
+        shape = np.where(self._axial, np.abs(st.phi_axial), np.abs(st.phi_radial))
+        rad = self.config.radiation
+        power = np.sum(mode_sound_power(np.abs(q) * shape[:, None], sigma,
+                                        self._rad_area[:, None], rad.shape_factor,
                                         rad.air_density, rad.speed_of_sound), axis=0)
         lw = power_level_db(power)
         lwa = lw + a_weighting_db(f_lc)
@@ -290,7 +318,7 @@ class Predictor:
                 sound_power_w=float(power[k]) if ok else nan,
                 sound_power_level_db=float(lw[k]) if ok else nan,
                 sound_power_level_dba=float(lwa[k]) if ok else nan,
-                radiation_efficiency=float(sigma[r, k])))
+                radiation_efficiency=float(sigma[r, k]) if ok else nan))
         return tuple(out)
 
     # -- curves for plotting --------------------------------------------------------------

@@ -21,27 +21,30 @@ import numpy as np
 REFERENCE_POWER = 1e-12  # W (sound power level re 1 pW)
 
 
-def radiation_efficiency(frequency, family: str, nodal_diameters: int, radius: float,
-                         speed_of_sound: float) -> np.ndarray:
-    """Radiation ratio sigma [-] of a wheel mode (placeholder formula, see module doc).
+def radiation_parameters(family: str, nodal_diameters: int, radius: float,
+                         speed_of_sound: float) -> tuple[float, float]:
+    """(p, f_c) of the placeholder sigma = 1 / (1 + (f_c/f)^p) for one mode family.
 
     axial n = 0: p = 4, f_c = 2.40 c0/(2 pi a) (rigid disc dipole limit, 0.030 (ka)^4);
     axial n = 1: p = 6, f_c = 2.0 c0/(2 pi a); axial n >= 2: p = 2n + 4, f_c = 1.15 n c0/(2 pi a);
     radial n: p = 2n + 2, f_c = max(n, 1) c0/(2 pi a).
     """
-    f = np.asarray(frequency, dtype=float)
     f0 = speed_of_sound / (2.0 * math.pi * radius)
     n = int(nodal_diameters)
     if family == 'axial':
         if n == 0:
-            p, fc = 4.0, 2.40 * f0
-        elif n == 1:
-            p, fc = 6.0, 2.0 * f0
-        else:
-            p, fc = 2.0 * n + 4.0, 1.15 * n * f0
-    else:
-        p, fc = 2.0 * n + 2.0, max(n, 1) * f0
-    return 1.0 / (1.0 + (fc / f) ** p)
+            return 4.0, 2.40 * f0
+        if n == 1:
+            return 6.0, 2.0 * f0
+        return 2.0 * n + 4.0, 1.15 * n * f0
+    return 2.0 * n + 2.0, max(n, 1) * f0
+
+
+def radiation_efficiency(frequency, family: str, nodal_diameters: int, radius: float,
+                         speed_of_sound: float) -> np.ndarray:
+    """Radiation ratio sigma [-] of a wheel mode (placeholder formula, see module doc)."""
+    p, fc = radiation_parameters(family, nodal_diameters, radius, speed_of_sound)
+    return 1.0 / (1.0 + (fc / np.asarray(frequency, dtype=float)) ** p)
 
 
 def a_weighting_db(frequency) -> np.ndarray:

@@ -12,8 +12,8 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
                     xtol: float | np.ndarray = 1e-9, max_iter: int = 60) -> np.ndarray:
     """Roots of a real function in the brackets [a_i, b_i] (f(a_i) f(b_i) <= 0), together.
 
-    Illinois variant of regula falsi (Dowell & Jarratt 1971), safeguarded by bisection
-    every fourth step.  ``f(x, idx)`` is called once per iteration with the unconverged
+    Illinois variant of regula falsi (Dowell & Jarratt 1971): superlinear and, by keeping
+    the bracket, always convergent.  ``f(x, idx)`` is called once per iteration with the unconverged
     abscissae ``x`` and their indices ``idx`` into the brackets (for per-bracket targets).
     """
     a = np.array(a, dtype=float)
@@ -26,7 +26,7 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
     xtol = np.broadcast_to(np.asarray(xtol, dtype=float), a.shape)
     done = (fa == 0) | (fb == 0) | (np.abs(b - a) <= xtol)
     x = np.where(fa == 0, a, b)
-    for it in range(max_iter):
+    for _ in range(max_iter):
         act = ~done
         if not act.any():
             break
@@ -34,8 +34,6 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
         denom = fbi - fai
         xi = np.where(denom != 0, bi - fbi * (bi - ai) / np.where(denom != 0, denom, 1.0),
                       0.5 * (ai + bi))
-        if it % 4 == 3:
-            xi = 0.5 * (ai + bi)
         lo, hi = np.minimum(ai, bi), np.maximum(ai, bi)
         xi = np.clip(xi, lo, hi)
         idx = np.flatnonzero(act)
@@ -51,10 +49,12 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
     return x
 
 
-def newton_complex(f: Callable[[np.ndarray], np.ndarray], z0: np.ndarray, rtol: float = 1e-9,
+def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
+                   rtol: float = 1e-9,
                    max_iter: int = 40, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
     """Newton's method for analytic f in the complex plane, vectorised over starting points.
 
+    ``f(z, idx)`` receives the points and the index of the starting point each belongs to.
     The derivative is a central difference with relative step ``step``.  Returns the roots
     and a boolean array saying which converged.
     """
@@ -65,8 +65,9 @@ def newton_complex(f: Callable[[np.ndarray], np.ndarray], z0: np.ndarray, rtol: 
         if not act.any():
             break
         zi = z[act]
+        idx = np.flatnonzero(act)
         h = step * np.maximum(np.abs(zi), 1.0)
-        both = f(np.concatenate([zi, zi + h, zi - h]))
+        both = f(np.concatenate([zi, zi + h, zi - h]), np.concatenate([idx, idx, idx]))
         n = zi.size
         f0, fp, fm = both[:n], both[n:2 * n], both[2 * n:]
         d = (fp - fm) / (2 * h)

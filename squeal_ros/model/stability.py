@@ -69,11 +69,13 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
     return wc[keep], re[keep], n_up
 
 
-def complex_roots(G_at: Callable[[np.ndarray], np.ndarray], omega_c: np.ndarray,
+def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
                   min_omega: float, start: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """Roots of 1 - G(s) = 0 by vectorised Newton, from ``start`` (default s = i omega_c).
 
-    The better of the two starting points (smaller |1 - G|) is used per crossing.
+    ``G_near(s, idx)`` evaluates the loop for points belonging to crossing ``idx`` (its
+    continuation off the axis may be centred on that crossing).  The better of the two
+    starting points (smaller |1 - G|) is used per crossing.
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
     ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
@@ -82,10 +84,10 @@ def complex_roots(G_at: Callable[[np.ndarray], np.ndarray], omega_c: np.ndarray,
         return np.zeros(0, dtype=complex), 0
     z0 = 1j * omega_c
     if start is not None:
-        both = G_at(np.concatenate([z0, start]))
         k = omega_c.size
+        both = G_near(np.concatenate([z0, start]), np.concatenate([np.arange(k)] * 2))
         z0 = np.where(np.abs(1 - both[k:]) < np.abs(1 - both[:k]), start, z0)
-    z, conv = newton_complex(lambda s: 1.0 - G_at(s), z0)
+    z, conv = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), z0)
     spurious = conv & (np.abs(z.imag) < min_omega)
     ok = conv & ~spurious
     return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious))

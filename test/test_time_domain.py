@@ -1,0 +1,157 @@
+"""Time-domain reference model against the frequency-domain predictor (issue 4).
+
+Single wheel modes, short runs: the whole file takes ~15 s on 2 cores.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from squeal_ros.cli.simulate import main as simulate_main
+from squeal_ros.config import SquealConfig, with_values
+from squeal_ros.model import Predictor
+from squeal_ros.model.rail_fit import fit_errors, fit_track
+from squeal_ros.model.time_domain import (TimeDomainModel, modes_document, subset_modes)
+from squeal_ros.model.track import make_track
+from squeal_ros.model.wheel import load_wheel_modes
+
+MODE = '0L2'
+
+
+@pytest.fixture(scope='module')
+def single_mode_file(tmp_path_factory):
+    """A modes file holding only 0L2 (same data as the bundled wheel)."""
+    path = tmp_path_factory.mktemp('modes') / 'one_mode.yaml'
+    path.write_text(yaml.safe_dump(modes_document(subset_modes(load_wheel_modes(), [MODE]))))
+    return str(path)
+
+
+def _cfg(modes_file, **values):
+    base = {'track.model': 'rigid', 'wheel.modes_file': modes_file}
+    base.update(values)
+    return with_values(SquealConfig(), base)
+
+
+@pytest.fixture(scope='module')
+def rigid_run(single_mode_file):
+    cfg = _cfg(single_mode_file)
+    res = TimeDomainModel(cfg).simulate(0.2)
+    pred = Predictor(cfg).predict()
+    return res, pred
+
+
+def test_single_mode_amplitude_matches_power_balance(rigid_run):
+    res, pred = rigid_run
+    assert [u.mode for u in pred.unstable] == [MODE]
+    fd = pred.unstable[0]
+    slip = res.components(0.12, 0.2, signal='slip_velocity')
+    wheel = res.components(0.12, 0.2)
+    f_td, v_td = slip[0]
+    # first harmonic of the stationary slip velocity vs the power-balance slip amplitude
+    assert v_td == pytest.approx(fd.slip_amplitude_m_s, rel=0.10)
+    assert wheel[0][1] == pytest.approx(fd.amplitude_m_s, rel=0.10)
+    assert f_td == pytest.approx(fd.frequency_hz, rel=0.02)
+    assert res.dominant_mode() == MODE
+    # reversal is what limits the amplitude (physics.md 10.4): the slip just crosses zero
+    assert res.slip_velocity.min() < 0.0 < res.slip_velocity.min() + 0.05 * res.steady_slip
+
+
+def test_energy_balance_over_stationary_cycles(rigid_run):
+    res, _ = rigid_run
+    e = res.energy_balance(0.12, 0.2)
+    assert e['cycles'] >= 40
+    assert e['injected_w'] > 0
+    assert e['injected_w'] == pytest.approx(e['dissipated_w'], rel=0.01)
+    assert e['imbalance'] < 0.01
+
+
+@pytest.mark.parametrize('factor, unstable', [(0.9, True), (1.1, False)])
+def test_onset_agrees_with_nyquist_around_threshold(single_mode_file, factor, unstable):
+    cfg = _cfg(single_mode_file)
+    modes = load_wheel_modes(single_mode_file)
+    lin = Predictor(cfg).predict().linearisation
+    phi_t = float(modes.shape_t[0, 0])
+    zeta_crit = lin.c * phi_t ** 2 / (2.0 * modes.omega[0])
+    scale = factor * zeta_crit / float(modes.damping[0])
+    cfg = _cfg(single_mode_file, **{'wheel.damping_scale': scale})
+    nyquist_unstable = bool(Predictor(cfg).predict().unstable)
+    assert nyquist_unstable is unstable
+    res = TimeDomainModel(cfg).simulate(0.1, perturbation=1e-3)
+    g = res.growth()
+    if unstable:
+        assert g > 2.0
+    else:
+        assert g < 0.5
+
+
+def test_constant_friction_rigid_track_no_squeal(single_mode_file):
+    cfg = _cfg(single_mode_file, **{'friction.law': 'constant'})
+    assert not Predictor(cfg).predict().unstable
+    res = TimeDomainModel(cfg).simulate(0.1)
+    # saturated constant friction adds no damping: the free decay is the modal one,
+    # exp(-zeta w t) over 0.09 s between the first and last tenth of the run
+    modes = load_wheel_modes(single_mode_file)
+    expected = math.exp(-float(modes.damping[0] * modes.omega[0]) * 0.09)
+    assert res.growth() < 1.0
+    assert res.growth() == pytest.approx(expected, rel=0.1)
+
+
+def test_loss_of_contact_zeroes_both_forces():
+    m = TimeDomainModel(with_values(SquealConfig(), {'track.model': 'rigid'}), [MODE])
+    d0 = m.hertz.delta
+    F, N, _ = m.contact_forces(np.array([0.0, 0.5 * d0, 2.0 * d0]), np.zeros(3),
+                               np.zeros(3), np.zeros(3))
+    assert N[0] == pytest.approx(m.N0)
+    assert N[1] == pytest.approx(m.N0 * 0.5 ** 1.5)
+    assert N[2] == 0.0 and F[2] == 0.0
+    assert F[0] == pytest.approx(m.F0)
+
+
+def test_rail_fit_accuracy_and_passivity():
+    cfg = with_values(SquealConfig(), {'track.model': 'continuous'})
+    track = make_track(cfg.rail, cfg.track, 20.0, 6500.0)
+    fit = fit_track(track, 50.0, 6500.0)
+    e_lat, e_vert = fit_errors(fit, track, 50.0, 6500.0)
+    assert e_lat < 0.06 and e_vert < 0.10
+    assert fit.lateral.min_real_part > 0 and fit.vertical.min_real_part > 0
+    assert np.all(fit.lateral.poles.real < 0) and np.all(fit.lateral.real_poles < 0)
+
+
+def test_continuous_track_single_mode_short(single_mode_file):
+    cfg = _cfg(single_mode_file, **{'track.model': 'continuous'})
+    res = TimeDomainModel(cfg).simulate(0.1)
+    pred = Predictor(cfg).predict()
+    v = res.components(0.06, 0.1, signal='slip_velocity')[0][1]
+    # with the flexible rail the stationary slip is far from mono-harmonic (the rail takes
+    # up the harmonics of the force; the slip dwells ~28 % of the period in the creep
+    # range): the time-domain first harmonic is ~16 % above the power balance
+    # (docs/time_domain.md), so only a 25 % band is asserted here
+    assert v == pytest.approx(pred.unstable[0].slip_amplitude_m_s, rel=0.25)
+    assert v > pred.unstable[0].slip_amplitude_m_s
+    e = res.energy_balance(0.06, 0.1)
+    # the rail fit has a slow real pole (~4 Hz quasi-static pad deflection) that is still
+    # charging at 0.06-0.1 s, so the storage term is not yet negligible here
+    assert e['into_rail_w'] > 0 and e['imbalance'] < 0.03
+
+
+def test_cli_writes_outputs(tmp_path, capsys):
+    rc = simulate_main(['--set', 'track.model=rigid', '--modes', MODE, '--duration', '0.06',
+                        '--out', str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert 'dominant mode 0L2' in out
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['modes'] == [MODE] and summary['dominant_mode'] == MODE
+    header = (tmp_path / 'timeseries.csv').read_text().splitlines()[0]
+    assert header.startswith('t_s,wheel_velocity_t_m_s')
+    assert (tmp_path / 'spectra.csv').exists()
+
+
+def test_cli_rejects_unknown_mode(capsys):
+    with pytest.raises(SystemExit) as exc:
+        simulate_main(['--modes', 'XX9', '--duration', '0.01'])
+    assert exc.value.code == 2
+    assert 'XX9' in capsys.readouterr().err
