@@ -128,17 +128,13 @@ class Predictor:
         same_grid = same_wheel and config.wheel.damping_scale == old.wheel.damping_scale \
             and same_solver
         same_track = same_grid and config.rail == old.rail and config.track == old.track
-        new = Predictor.__new__(Predictor)
-        if same_track and config.wheel == old.wheel and config.contact == old.contact:
-            new.__dict__.update(self.__dict__)
-            new.config = config
-            new._contacts = self._contacts  # contact states stay valid
-            new._set_radiation()
-            return new
         if same_track:
+            new = Predictor.__new__(Predictor)
             new.__dict__.update(self.__dict__)
             new.config = config
-            new._contacts = OrderedDict()
+            # contact states depend on the wheel geometry and the contact constants only
+            keep = config.wheel == old.wheel and config.contact == old.contact
+            new._contacts = self._contacts if keep else OrderedDict()
             new._shear_modulus = config.contact.youngs_modulus / (
                 2.0 * (1.0 + config.contact.poisson_ratio))
             new._set_radiation()

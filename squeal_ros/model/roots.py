@@ -50,7 +50,7 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
 
 
 def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
-                   rtol: float = 1e-9,
+                   rtol: float = 1e-8,
                    max_iter: int = 40, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
     """Newton's method for analytic f in the complex plane, vectorised over starting points.
 

@@ -41,7 +41,7 @@ class NyquistResult:
 
 
 def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray], np.ndarray],
-                   xtol_hz: float = 1e-4) -> tuple[np.ndarray, np.ndarray, int]:
+                   xtol_hz: float = 1e-3) -> tuple[np.ndarray, np.ndarray, int]:
     """Downward real-axis crossings of the Nyquist locus at Re G > 1.
 
     Sign changes of Im G on the grid are refined by a bracketed root finder on the exact
