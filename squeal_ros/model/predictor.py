@@ -189,22 +189,27 @@ class Predictor:
         return st
 
     # -- prediction ---------------------------------------------------------------------
-    def predict(self, kinematics: Optional[Kinematics] = None,
-                friction: Optional[FrictionState] = None) -> Prediction:
-        """Unstable frequencies, limit cycles and sound power for one curving state."""
+    def _operating_point(self, kinematics: Optional[Kinematics],
+                         friction: Optional[FrictionState]):
+        """Checked inputs, contact state, creep law and its linearisation."""
         kin = self.default_kinematics() if kinematics is None else kinematics
         fr = self.default_friction() if friction is None else friction
         self.check_inputs(kin, fr)
-        cfg = self.config
         st = self._contact_state(kin.normal_load, kin.lateral_contact_position,
                                  kin.contact_angle)
         law = make_friction_law(fr.law, fr.static_coefficient, fr.dynamic_ratio, fr.decay)
-        spin = -math.sin(kin.contact_angle) / cfg.wheel.rolling_radius  # physics.md 6.1
+        spin = -math.sin(kin.contact_angle) / self.config.wheel.rolling_radius  # physics 6.1
         creep = CreepLaw.build(st.hertz, st.kalker, self._shear_modulus, kin.rolling_speed,
                                spin, law)
         v_x, v_t = steady_slip(kin.rolling_speed, kin.angle_of_attack,
                                kin.longitudinal_creepage)
-        lin = linearise(creep, v_x, v_t, kin.normal_load)
+        return kin, fr, st, creep, linearise(creep, v_x, v_t, kin.normal_load)
+
+    def predict(self, kinematics: Optional[Kinematics] = None,
+                friction: Optional[FrictionState] = None) -> Prediction:
+        """Unstable frequencies, limit cycles and sound power for one curving state."""
+        kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
+        cfg = self.config
         kB = lin.s0 * lin.mu_N
         G = lin.c * st.A + kB * st.B0
         cp = st.point
@@ -326,18 +331,8 @@ class Predictor:
         ``Y_wheel_tt``, ``Y_wheel_nn``, ``Y_rail_lateral``, ``Y_rail_vertical``, ``G``;
         ``slip_velocity`` [m/s], ``creepage`` [-], ``mu`` [-], ``force_ratio`` (|F_t|/N).
         """
-        kin = self.default_kinematics() if kinematics is None else kinematics
-        fr = self.default_friction() if friction is None else friction
-        self.check_inputs(kin, fr)
-        st = self._contact_state(kin.normal_load, kin.lateral_contact_position,
-                                 kin.contact_angle)
-        law = make_friction_law(fr.law, fr.static_coefficient, fr.dynamic_ratio, fr.decay)
-        creep = CreepLaw.build(st.hertz, st.kalker, self._shear_modulus, kin.rolling_speed,
-                               -math.sin(kin.contact_angle) / self.config.wheel.rolling_radius,
-                               law)
-        v_x, v_t = steady_slip(kin.rolling_speed, kin.angle_of_attack,
-                               kin.longitudinal_creepage)
-        lin = linearise(creep, v_x, v_t, kin.normal_load)
+        kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
+        v_x, v_t = lin.v_x, lin.v0
         tt, tn, nn = self.system.total(self._s, st.point, self._H, self._rail)
         wtt, _, wnn = self.system.wheel_from_modal(self._H, st.point)
         v = np.linspace(0.0, max(2.0 * abs(v_t), 0.5), 401)
@@ -348,5 +343,6 @@ class Predictor:
             'Y_rail_lateral': self._rail[0], 'Y_rail_vertical': self._rail[1],
             'G': lin.c * st.A + lin.s0 * lin.mu_N * st.B0,
             'slip_velocity': v, 'creepage': v / kin.rolling_speed,
-            'mu': law.mu(np.hypot(v_x, v)), 'force_ratio': np.abs(force) / kin.normal_load,
+            'mu': creep.friction.mu(np.hypot(v_x, v)),
+            'force_ratio': np.abs(force) / kin.normal_load,
         }
