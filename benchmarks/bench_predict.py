@@ -80,7 +80,8 @@ def main():
         case_b(i)
     Predictor(cfg).predict()
     cur, peak = tracemalloc.get_traced_memory()
-    print(f'peak Python memory of 20 predictions + 1 build (tracemalloc) {peak / 2 ** 20:.1f} MiB, current {cur / 2 ** 20:.1f} '
+    print(f'peak Python memory of 20 predictions + 1 build (tracemalloc) '
+          f'{peak / 2 ** 20:.1f} MiB, current {cur / 2 ** 20:.1f} '
           f'MiB; max RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f} MiB')
 
 

@@ -6,6 +6,7 @@ import json
 import pytest
 
 from squeal_ros.cli import paper_benchmark, predict
+from squeal_ros.config import SquealConfig
 
 
 def test_predict_json(capsys):
@@ -56,7 +57,7 @@ def test_export_curves(tmp_path, capsys):
 
 
 def test_paper_benchmark_rows():
-    rows = paper_benchmark.run_cases(__import__('squeal_ros.config', fromlist=['x']).SquealConfig())
+    rows = paper_benchmark.run_cases(SquealConfig())
     rigid = [r for r in rows if r['track'] == 'rigid' and r['friction'] == 'falling']
     assert all(abs(r['diff_vibratec_hz']) <= 1.0 for r in rigid)
     assert not [r for r in rows if r['track'] == 'rigid' and r['friction'] == 'constant']

@@ -37,7 +37,8 @@ def test_falling_law_default_values():
     assert float(law.dmu(v0)) == pytest.approx(-0.247, abs=1e-3)
     assert float(law.mu(0.0)) == pytest.approx(0.3)
     h = 1e-7
-    assert float(law.dmu(0.1)) == pytest.approx(float((law.mu(0.1 + h) - law.mu(0.1 - h)) / (2 * h)),
+    numeric = float((law.mu(0.1 + h) - law.mu(0.1 - h)) / (2 * h))
+    assert float(law.dmu(0.1)) == pytest.approx(numeric,
                                                  rel=1e-6)
 
 

@@ -38,7 +38,8 @@ def test_contact_cache_is_keyed_by_load_and_position():
 
 
 def test_damping_scale_stabilises():
-    assert not Predictor(with_values(SquealConfig(), {'wheel.damping_scale': 1000.0})).predict().squeal
+    cfg = with_values(SquealConfig(), {'wheel.damping_scale': 1000.0})
+    assert not Predictor(cfg).predict().squeal
 
 
 @pytest.mark.parametrize('field, value, name', [

@@ -142,7 +142,8 @@ def test_timoshenko_matches_wavenumber_integral():
 
 def test_discrete_support_small_spacing_equals_continuous():
     rail = RailConfig()
-    cont = ContinuousTrack(rail, TrackConfig(support_spacing=0.1, pad_vertical_stiffness=350e6 / 7.5,
+    cont = ContinuousTrack(rail, TrackConfig(support_spacing=0.1,
+                                             pad_vertical_stiffness=350e6 / 7.5,
                                              pad_lateral_stiffness=70e6 / 7.5))
     disc = DiscreteTrack(rail, TrackConfig(model='discrete', support_spacing=0.1,
                                            pad_vertical_stiffness=350e6 / 7.5,

@@ -101,7 +101,8 @@ class Predictor:
         self._H = self.system.modal(self._s)
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
-        self._shear_modulus = cfg.contact.youngs_modulus / (2.0 * (1.0 + cfg.contact.poisson_ratio))
+        self._shear_modulus = cfg.contact.youngs_modulus / (
+            2.0 * (1.0 + cfg.contact.poisson_ratio))
         self._set_radiation()
 
     def _set_radiation(self) -> None:

@@ -7,14 +7,15 @@ from typing import Callable
 import numpy as np
 
 
-def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.ndarray, b: np.ndarray,
-                    fa: np.ndarray | None = None, fb: np.ndarray | None = None,
+def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.ndarray,
+                    b: np.ndarray, fa: np.ndarray | None = None, fb: np.ndarray | None = None,
                     xtol: float | np.ndarray = 1e-9, max_iter: int = 60) -> np.ndarray:
     """Roots of a real function in the brackets [a_i, b_i] (f(a_i) f(b_i) <= 0), together.
 
     Illinois variant of regula falsi (Dowell & Jarratt 1971): superlinear and, by keeping
-    the bracket, always convergent.  ``f(x, idx)`` is called once per iteration with the unconverged
-    abscissae ``x`` and their indices ``idx`` into the brackets (for per-bracket targets).
+    the bracket, always convergent.  ``f(x, idx)`` is called once per iteration with the
+    unconverged abscissae ``x`` and their indices ``idx`` into the brackets (so that each
+    bracket can have its own target).
     """
     a = np.array(a, dtype=float)
     b = np.array(b, dtype=float)
