@@ -59,6 +59,11 @@ FRICTION_TOPIC = 'squeal/friction'
 OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+# sensor-data QoS with a queue of one: the node always works on the latest input; a
+# deeper queue would make it answer stale samples when inputs outpace predictions
+INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=qos_profile_sensor_data.reliability,
+                       durability=qos_profile_sensor_data.durability)
 ALARM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -97,6 +102,7 @@ class SquealPredictorNode(LifecycleNode):
         self._pubs: Dict[str, Any] = {}
         self._subs = []
         self._tick_timer = None
+        self._last_tick = 0.0  # time.monotonic() of the last prediction tick
         self._active = False
         self._reset_state()
         self._inputs_group = MutuallyExclusiveCallbackGroup()
@@ -169,7 +175,7 @@ class SquealPredictorNode(LifecycleNode):
         qos_opts = QoSOverridingOptions.with_default_policies
         self._subs = [
             self.create_subscription(JointState, topic, self._make_callback(topic),
-                                     qos_profile_sensor_data,
+                                     INPUT_QOS,
                                      qos_overriding_options=qos_opts(),
                                      callback_group=self._inputs_group)
             for topic in (KINEMATICS_TOPIC, FRICTION_TOPIC)]
@@ -226,11 +232,23 @@ class SquealPredictorNode(LifecycleNode):
         self._reset_state()
 
     def _start_tick_timer(self) -> None:
+        """Create the (idle) rate-limit timer; inputs arm it, an idle tick disarms it."""
         self._stop_tick_timer()
         period = 1.0 / self._cfg.solver.max_rate
         self._tick_timer = self.create_timer(period, self._tick,
                                              callback_group=self._solver_group,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._tick_timer.cancel()
+
+    def _schedule_tick(self) -> None:
+        """Predict now if the rate cap allows, else arm the timer for the next slot."""
+        timer = self._tick_timer
+        if timer is None:
+            return
+        if time.monotonic() - self._last_tick >= 1.0 / self._cfg.solver.max_rate:
+            self._tick()
+        elif timer.is_canceled():
+            timer.reset()
 
     def _stop_tick_timer(self) -> None:
         if self._tick_timer is not None:
@@ -282,8 +300,11 @@ class SquealPredictorNode(LifecycleNode):
         if self._tick_timer is not None and change.config.solver.max_rate != old_rate:
             self._start_tick_timer()
         with self._lock:
-            if change.model_changed and self._active and any(self._inputs.values()):
-                self._repredict = True
+            repredict = bool(change.model_changed and self._active
+                             and any(self._inputs.values()))
+            self._repredict = self._repredict or repredict
+        if repredict:
+            self._schedule_tick()
 
     # ------------------------------------------------------------------ inputs
     def _make_callback(self, topic: str):
@@ -296,6 +317,7 @@ class SquealPredictorNode(LifecycleNode):
                 if self._pending[topic] is not None:
                     self.counts['dropped'] += 1
                 self._pending[topic] = msg
+            self._schedule_tick()
         return callback
 
     def _parse(self, topic: str, msg: JointState, predictor: Predictor, now_ns: int):
@@ -344,7 +366,10 @@ class SquealPredictorNode(LifecycleNode):
                 self._pending[t] = None
             repredict, self._repredict = self._repredict, False
         if not pending and not repredict:
+            if self._tick_timer is not None:
+                self._tick_timer.cancel()  # idle: no polling until the next input
             return
+        self._last_tick = time.monotonic()
         with self._model_lock:
             predictor = self._predictor
         if predictor is None:
