@@ -72,7 +72,7 @@ def _falling_brackets(V: np.ndarray, N: np.ndarray, target: np.ndarray):
 
 
 def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
-                     target: np.ndarray, rtol: float = 1e-7) -> np.ndarray:
+                     target: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
     """Slip amplitudes V [m/s] with N_DF(V) = target, on the falling (stable) branch.
 
     NaN where no such amplitude exists (target above the maximum of N_DF: no limit cycle

@@ -145,6 +145,15 @@ class SystemMobility:
                                        cp.contact_angle)
         return tt + r_tt + s / cp.k_t, tn + r_tn, nn + r_nn + s / cp.k_n
 
+    def tangential(self, s: np.ndarray, cp: ContactPoint,
+                   rail: Tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """Total Y_tt(s) alone: the whole loop when there is no cross mobility (B = 0)."""
+        s = np.asarray(s, dtype=complex)
+        lat, vert = self.rail_yz(s) if rail is None else rail
+        c, sn = math.cos(cp.contact_angle), math.sin(cp.contact_angle)
+        return (cp.weights[0] @ self.modal(s) + c * c * lat + sn * sn * vert
+                + s / cp.k_t)
+
 
 def loop_terms(tt: np.ndarray, tn: np.ndarray, nn: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """(A, B0): tangential mobility with the normal held, Ytt_c = Ytt - Ytn^2/Ynn, and the

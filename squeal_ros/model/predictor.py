@@ -219,8 +219,10 @@ class Predictor:
             A, B0 = loop_terms(*self.system.total(s, cp))
             return A, B0
 
-        def G_at(s):
-            A, B0 = loop_parts(s)
+        def G_at(s, rail=None):
+            if not st.coupled:  # B = 0: G = c Ytt, no normal direction needed
+                return lin.c * self.system.tangential(s, cp, rail)
+            A, B0 = loop_terms(*self.system.total(s, cp, rail=rail))
             return lin.c * A + kB * B0
 
         wc, reg, n_up = find_crossings(self.omega, G, G_at)
@@ -231,9 +233,7 @@ class Predictor:
 
         def G_near(s, idx):
             # rail continued by its Taylor polynomial about the crossing each point belongs to
-            rail = self.system.rail_from_taylor(taylor[:, idx], s, wc[idx])
-            A, B0 = loop_terms(*self.system.total(s, cp, rail=rail))
-            return lin.c * A + kB * B0
+            return G_at(s, self.system.rail_from_taylor(taylor[:, idx], s, wc[idx]))
 
         roots, n_spur = complex_roots(G_near, wc, TWO_PI * cfg.solver.min_frequency * 0.5,
                                       start)
