@@ -87,8 +87,14 @@ def test_contact_angle_rotation():
     H = modal_response(1j * W[:3], np.array([2 * math.pi * 500]), np.array([0.01]))
     tt, tn, nn = SystemMobility.wheel_from_modal(H, ContactPoint(t, n, 1, 1, d))
     assert np.allclose(nn, math.cos(d) ** 2 * H[0]) and np.allclose(tt, math.sin(d) ** 2 * H[0])
-    rt, rtn, rn = rotate_rail(np.ones(1), 2 * np.ones(1), d)
+    rt, rtn, rn = rotate_rail(np.ones(1), 2 * np.ones(1), np.zeros(1), d)
     assert rt + rn == pytest.approx(3.0) and rtn[0] == pytest.approx(math.cos(d) * math.sin(d))
+    # a full symmetric rail matrix keeps its trace and determinant under the rotation
+    Y = np.array([[1.0 + 0.5j, 0.3 - 0.1j], [0.3 - 0.1j, 2.0 + 0.2j]])
+    rt, rtn, rn = rotate_rail(Y[0, 0:1], Y[1, 1:2], Y[0, 1:2], d)
+    R = np.array([[math.cos(d), math.sin(d)], [-math.sin(d), math.cos(d)]])
+    ref = R @ Y @ R.T
+    assert np.allclose([rt[0], rtn[0], rn[0]], [ref[0, 0], ref[0, 1], ref[1, 1]])
 
 
 def _section(kappa=0.4, scale=1.0, eta=0.01):
@@ -170,3 +176,27 @@ def test_discrete_support_pinned_pinned_resonance():
     k = np.argmax(y_mid)
     assert y_mid[k] > 2 * abs(cont.mobility(w[k:k + 1])[1][0])
     assert abs(sup.mobility(w[k:k + 1])[1][0]) < y_mid[k] / 3
+
+
+def test_rail_roll_coupling():
+    from squeal_ros.config import SquealConfig, with_values
+    from squeal_ros.model.track import roll_receptance
+    # static limit of the torsional beam on a rotational foundation: 1/(2 sqrt(s GJ))
+    s, gj = 1.0e6, 2.0e5
+    assert roll_receptance(np.array([1e-6]), gj, 0.2, s)[0].real == pytest.approx(
+        1 / (2 * math.sqrt(s * gj)), rel=1e-9)
+    cfg = with_values(SquealConfig(), {'rail.contact_height': 0.1, 'rail.contact_offset': 0.02})
+    tr = ContinuousTrack(cfg.rail, cfg.track)
+    lat, vert = tr.mobility(W)
+    cross = tr.cross_mobility(W)
+    # the 2x2 rail mobility stays passive (Re Y positive semi-definite)
+    assert np.all(lat.real >= 0) and np.all(vert.real >= 0)
+    assert np.all(lat.real * vert.real - cross.real ** 2 >= -1e-20)
+    # roll resonance of the rail on its pads: peak of the roll mobility near 300 Hz
+    f = W / (2 * math.pi)
+    y_th = cross / (-0.1 * 0.02)
+    assert 250 < f[np.argmax(np.abs(y_th))] < 350
+    # no offset, no cross mobility; the default has no roll at all
+    plain = ContinuousTrack(SquealConfig().rail, SquealConfig().track)
+    assert np.all(plain.cross_mobility(W) == 0)
+    assert np.allclose(plain.mobility(W)[1], tr.mobility(W)[1] - 0.02 ** 2 * y_th)

@@ -100,6 +100,16 @@ class RailConfig:
                                0.0, 0.5)
     crown_radius: float = param(0.30, 'm', 'transverse radius of the rail running surface '
                                 '(convex)', 0.005, 10.0)
+    torsion_constant: float = param(2.5e-6, 'm^4', 'torsion constant J of the rail section '
+                                    '(35GP estimate)', 1e-8, 1e-3)
+    polar_moment: float = param(2.8e-5, 'm^4', 'polar second moment of area of the rail '
+                                'section about its shear centre (35GP estimate)', 1e-7, 1e-3)
+    contact_height: float = param(0.0, 'm', 'height of the contact above the rail shear '
+                                  'centre; with contact_offset it couples rail roll (torsion) '
+                                  'into the contact mobility (0 = no roll)', 0.0, 0.5)
+    contact_offset: float = param(0.0, 'm', 'lateral offset of the contact from the rail '
+                                  'shear centre (+ toward the field side of the wheel)',
+                                  -0.1, 0.1)
 
 
 @dataclass(frozen=True)
@@ -117,6 +127,8 @@ class TrackConfig:
     pad_loss_factor: float = param(0.22, '-', 'rail pad loss factor', 0.0, 2.0)
     support_spacing: float = param(0.75, 'm', 'distance between rail supports',
                                    0.1, 3.0)
+    pad_width: float = param(0.14, 'm', 'rail pad width across the rail (rotational pad '
+                             'stiffness k_v b^2/12 for rail roll)', 0.01, 0.5)
     load_position: float = param(0.5, '-', 'discrete model: load position within the bay '
                                  'as a fraction of the spacing (0 = above a support, '
                                  '0.5 = mid-span)', 0.0, 0.5)

@@ -39,20 +39,24 @@ class ContactPoint:
             [self.phi_t * self.phi_t, self.phi_t * self.phi_n, self.phi_n * self.phi_n]))
 
 
-def rotate_rail(y_lat: np.ndarray, y_vert: np.ndarray, angle: float) -> Triple:
-    """Rail mobility diag(lateral, vertical) in (y, z) rotated into the contact frame."""
+def rotate_rail(y_lat: np.ndarray, y_vert: np.ndarray, y_cross: np.ndarray,
+                angle: float) -> Triple:
+    """Rail mobility [[Y_yy, Y_yz], [Y_yz, Y_zz]] rotated into the contact frame: R Y R^T."""
     if angle == 0.0:
-        return y_lat, np.zeros_like(y_lat), y_vert
+        return y_lat, y_cross, y_vert
     c, s = math.cos(angle), math.sin(angle)
-    return c * c * y_lat + s * s * y_vert, c * s * (y_vert - y_lat), s * s * y_lat + c * c * y_vert
+    return (c * c * y_lat + 2 * c * s * y_cross + s * s * y_vert,
+            c * s * (y_vert - y_lat) + (c * c - s * s) * y_cross,
+            s * s * y_lat - 2 * c * s * y_cross + c * c * y_vert)
 
 
 class SystemMobility:
     """Evaluates wheel, rail and total contact-frame mobilities at arbitrary ``s``.
 
-    The wheel modal sums and the contact springs are exact at any s.  The rail mobility is
-    smooth on the scale of the frequency grid (pad loss factor 0.22), so it is tabulated
-    once with its derivative on the grid and evaluated by cubic Hermite interpolation in
+    The wheel modal sums and the contact springs are exact at any s.  The rail mobility
+    (lateral, vertical, cross) is smooth on the scale of the frequency grid (pad loss factor
+    0.22), so it is tabulated once with its derivative on the grid (central differences of
+    the exact rail model) and evaluated by cubic Hermite interpolation in
     w = Im(s) (relative error far below 1e-3 of the rail mobility), continued off the
     imaginary axis by its first-order Taylor term dY/ds = -i dY/dw (no rail pole lies near
     the axis), which keeps the continuation analytic for Newton's method.
@@ -64,48 +68,53 @@ class SystemMobility:
         self.zeta_r = zeta_r
         self.rail = rail
         self._w = omega_table
-        self._y = rail.mobility(omega_table)
         self._rigid = isinstance(rail, RigidTrack)
-        # cubic Hermite coefficients per table interval, lateral and vertical stacked:
+
+        def table(w):
+            return np.stack([*rail.mobility(w), rail.cross_mobility(w)])
+
+        y = table(omega_table)
+        self._y = tuple(y)
+        step = 1e-4 * np.maximum(omega_table, 1.0)
+        dy = (table(omega_table + step) - table(omega_table - step)) / (2 * step)
+        # cubic Hermite coefficients per table interval, (lateral, vertical, cross) stacked:
         # Y(t) = c0 + c1 t + c2 t^2 + c3 t^3 on [w_k, w_k+1], t = (w - w_k)/h_k
-        y = np.stack(self._y)
-        dy = np.stack(rail.derivative(omega_table))
         h = np.diff(omega_table)
         y0, y1, d0, d1 = y[:, :-1], y[:, 1:], dy[:, :-1] * h, dy[:, 1:] * h
         self._h = h
         self._coef = np.stack([y0, d0, 3 * (y1 - y0) - 2 * d0 - d1, 2 * (y0 - y1) + d0 + d1],
-                              axis=-1)  # (2, n - 1, 4)
+                              axis=-1)  # (3, n - 1, 4)
 
-    def rail_on_table(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Rail (lateral, vertical) mobilities on the table frequencies (exact)."""
+    def rail_on_table(self) -> Triple:
+        """Rail (lateral, vertical, cross) mobilities on the table frequencies (exact)."""
         return self._y
 
     def modal(self, s: np.ndarray) -> np.ndarray:
         """Modal mobility factors H_r(s), shape (modes, len(s))."""
         return modal_response(s, self.omega_r, self.zeta_r)
 
-    def rail_yz(self, s: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Rail (lateral, vertical) mobilities at ``s`` (table + Taylor off the axis)."""
+    def rail_yz(self, s: np.ndarray) -> Triple:
+        """Rail (lateral, vertical, cross) mobilities at ``s`` (table + Taylor off the axis)."""
         s = np.asarray(s, dtype=complex)
         if self._rigid:
             z = np.zeros(s.shape, dtype=complex)
-            return z, z
+            return z, z, z
         w = np.minimum(np.maximum(np.abs(s.imag), self._w[0]), self._w[-1])
         k = np.minimum(np.maximum(np.searchsorted(self._w, w) - 1, 0), self._w.size - 2)
         h = self._h[k]
         t = (w - self._w[k]) / h
-        c = self._coef[:, k, :]  # (2, m, 4)
+        c = self._coef[:, k, :]  # (3, m, 4)
         c0, c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
         out = ((c3 * t + c2) * t + c1) * t + c0
         if np.any(s.real):
             der = ((3 * c3 * t + 2 * c2) * t + c1) / h
             out = out - 1j * der * s.real  # dY/ds = -i dY/dw
-        return out[0], out[1]
+        return out[0], out[1], out[2]
 
     def rail_taylor(self, omega0: np.ndarray) -> np.ndarray:
         """Value, first and second w-derivatives of the rail mobilities at ``omega0``.
 
-        Shape (2, len(omega0), 3): [lateral, vertical] x points x [Y, dY/dw, d2Y/dw2].
+        Shape (3, len(omega0), 3): [lateral, vertical, cross] x points x [Y, dY/dw, d2Y/dw2].
         """
         w = np.minimum(np.maximum(np.asarray(omega0, dtype=float), self._w[0]), self._w[-1])
         k = np.minimum(np.maximum(np.searchsorted(self._w, w) - 1, 0), self._w.size - 2)
@@ -119,7 +128,7 @@ class SystemMobility:
 
     @staticmethod
     def rail_from_taylor(taylor: np.ndarray, s: np.ndarray,
-                         omega0: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+                         omega0: np.ndarray) -> Triple:
         """Rail mobilities at complex ``s`` from the expansion about i omega0.
 
         Y(s) = Y + (-i Y')(s - i w0) + (-Y''/2)(s - i w0)^2 (d/ds = -i d/dw): a polynomial
@@ -127,7 +136,7 @@ class SystemMobility:
         """
         ds = np.asarray(s, dtype=complex) - 1j * omega0
         y = taylor[..., 0] - 1j * taylor[..., 1] * ds - 0.5 * taylor[..., 2] * ds * ds
-        return y[0], y[1]
+        return y[0], y[1], y[2]
 
     @staticmethod
     def wheel_from_modal(H: np.ndarray, cp: ContactPoint) -> Triple:
@@ -136,7 +145,7 @@ class SystemMobility:
         return tt, tn, nn
 
     def total(self, s: np.ndarray, cp: ContactPoint, H: np.ndarray | None = None,
-              rail: Tuple[np.ndarray, np.ndarray] | None = None) -> Triple:
+              rail: Triple | None = None) -> Triple:
         """Total contact-frame mobility Y_T(s); cached ``H``/``rail`` may be passed in."""
         s = np.asarray(s, dtype=complex)
         H = self.modal(s) if H is None else H
@@ -146,13 +155,13 @@ class SystemMobility:
         return tt + r_tt + s / cp.k_t, tn + r_tn, nn + r_nn + s / cp.k_n
 
     def tangential(self, s: np.ndarray, cp: ContactPoint,
-                   rail: Tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+                   rail: Triple | None = None) -> np.ndarray:
         """Total Y_tt(s) alone: the whole loop when there is no cross mobility (B = 0)."""
         s = np.asarray(s, dtype=complex)
-        lat, vert = self.rail_yz(s) if rail is None else rail
+        lat, vert, cross = self.rail_yz(s) if rail is None else rail
         c, sn = math.cos(cp.contact_angle), math.sin(cp.contact_angle)
-        return (cp.weights[0] @ self.modal(s) + c * c * lat + sn * sn * vert
-                + s / cp.k_t)
+        return (cp.weights[0] @ self.modal(s) + c * c * lat + 2 * c * sn * cross
+                + sn * sn * vert + s / cp.k_t)
 
 
 def loop_terms(tt: np.ndarray, tn: np.ndarray, nn: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

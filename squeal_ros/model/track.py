@@ -91,14 +91,27 @@ def euler_bernoulli_receptance(omega: np.ndarray, EI: complex, mass_per_length: 
     return 1.0 / (8.0 * EI * lam ** 3)
 
 
+def roll_receptance(omega: np.ndarray, torsional_stiffness: complex, polar_inertia: float,
+                    foundation: complex) -> np.ndarray:
+    """Roll (torsion) receptance theta/T [rad/(N m)] of an infinite rail on a rotational
+    foundation: GJ theta'' + (rho I_p w^2 - s_theta) theta = -T delta(x).
+
+    theta/T = -i / (2 GJ k), k^2 = (rho I_p w^2 - s_theta)/GJ, Im k < 0 (physics.md 12.4;
+    the minimal torsion model of the TWINS-type rail, Thompson 1993 Part III).
+    """
+    w2 = np.asarray(omega, dtype=float) ** 2
+    k = _branch((polar_inertia * w2 - foundation) / torsional_stiffness)
+    return -0.5j / (torsional_stiffness * k)
+
+
 class RailMobility(Protocol):
-    """Rail point mobilities (lateral, vertical) [s/kg] at real angular frequencies."""
+    """Rail point mobilities [s/kg] at real angular frequencies, in rail axes (y, z)."""
 
     def mobility(self, omega: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """(Y_lateral, Y_vertical) at ``omega`` [rad/s]."""
+        """(Y_yy lateral, Y_zz vertical) at ``omega`` [rad/s]."""
 
-    def derivative(self, omega: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """d Y / d omega of (lateral, vertical) [s^2/kg]."""
+    def cross_mobility(self, omega: np.ndarray) -> np.ndarray:
+        """Y_yz (= Y_zy) lateral-vertical cross mobility at ``omega`` [rad/s]."""
 
 
 class RigidTrack:
@@ -108,8 +121,8 @@ class RigidTrack:
         z = np.zeros(np.shape(omega), dtype=complex)
         return z, z.copy()
 
-    def derivative(self, omega):
-        return self.mobility(omega)
+    def cross_mobility(self, omega):
+        return np.zeros(np.shape(omega), dtype=complex)
 
 
 def _sections(rail) -> Tuple[BeamSection, BeamSection]:
@@ -123,25 +136,42 @@ def _sections(rail) -> Tuple[BeamSection, BeamSection]:
 
 
 class ContinuousTrack:
-    """Timoshenko rail on a continuous damped pad layer (closed form, exact at any omega)."""
+    """Timoshenko rail on a continuous damped pad layer (closed form, exact at any omega).
+
+    Optional rail roll (physics.md 12.4): a force at height h above the shear centre and
+    lateral offset e from it adds Y_yy += h^2 Y_th, Y_zz += e^2 Y_th, Y_yz = -h e Y_th, with
+    Y_th = i w theta/T of a torsional beam on the rotational pad stiffness k_v b^2/12.
+    """
 
     def __init__(self, rail, track):
         self.lateral, self.vertical = _sections(rail)
         eta = 1.0 + 1j * track.pad_loss_factor
         self.s_lat = track.pad_lateral_stiffness * eta / track.support_spacing
         self.s_vert = track.pad_vertical_stiffness * eta / track.support_spacing
+        self.h, self.e = rail.contact_height, rail.contact_offset
+        self.roll = self.h != 0.0 or self.e != 0.0
+        G = self.lateral.shear_modulus
+        self.gj = G * rail.torsion_constant
+        self.rho_ip = rail.density * rail.polar_moment
+        self.s_roll = self.s_vert * track.pad_width ** 2 / 12.0
+
+    def _roll(self, w):
+        return 1j * w * roll_receptance(w, self.gj, self.rho_ip, self.s_roll)
 
     def mobility(self, omega):
         w = np.asarray(omega, dtype=float)
-        return (1j * w * timoshenko_receptance(w, self.lateral, self.s_lat),
-                1j * w * timoshenko_receptance(w, self.vertical, self.s_vert))
+        lat = 1j * w * timoshenko_receptance(w, self.lateral, self.s_lat)
+        vert = 1j * w * timoshenko_receptance(w, self.vertical, self.s_vert)
+        if self.roll:
+            y_th = self._roll(w)
+            lat, vert = lat + self.h ** 2 * y_th, vert + self.e ** 2 * y_th
+        return lat, vert
 
-    def derivative(self, omega):
+    def cross_mobility(self, omega):
         w = np.asarray(omega, dtype=float)
-        h = 1e-4 * np.maximum(w, 1.0)
-        lp, vp = self.mobility(w + h)
-        lm, vm = self.mobility(w - h)
-        return (lp - lm) / (2 * h), (vp - vm) / (2 * h)
+        if not self.roll:
+            return np.zeros(w.shape, dtype=complex)
+        return -self.h * self.e * self._roll(w)
 
 
 def discrete_receptance(omega: np.ndarray, sec: BeamSection, pad: complex, spacing: float,
@@ -198,10 +228,9 @@ class DiscreteTrack:
         lw = np.log(np.asarray(omega, dtype=float))
         return tuple(sr(lw) + 1j * si(lw) for sr, si in self._splines)
 
-    def derivative(self, omega):
-        w = np.asarray(omega, dtype=float)
-        lw = np.log(w)
-        return tuple((sr(lw, 1) + 1j * si(lw, 1)) / w for sr, si in self._splines)
+    def cross_mobility(self, omega):
+        # rail roll is not modelled on discrete supports
+        return np.zeros(np.shape(omega), dtype=complex)
 
 
 def make_track(rail, track, f_min: float, f_max: float) -> RailMobility:
