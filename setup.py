@@ -31,6 +31,9 @@ setup(
             'squeal-simulate = squeal_ros.cli.simulate:main',
             'squeal-predictor = squeal_ros.ros.predictor_node:main',
             'squeal-parameter-table = squeal_ros.ros.parameters:print_parameter_table',
+            'squeal-replay = squeal_ros.ros.replay_node:main',
+            'squeal-validate = squeal_ros.cli.validate:main',
+            'squeal-monitor = squeal_ros.cli.monitor:main',
         ],
     },
 )

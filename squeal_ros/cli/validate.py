@@ -1,0 +1,113 @@
+"""``squeal-validate``: run the predictor over a bag and compare with its reference topic.
+
+    squeal-validate BAG [--config FILE] [--set name=value ...] [--out DIR] [--window S]
+                        [--min-fraction F] [--output-bag PATH] [--json]
+
+No DDS: the bag is read with rosbags and every input goes through the same conversion and
+input rules as the ``squeal_predictor`` node (see :mod:`squeal_ros.validation`).  Writes
+``DIR/report.md``, ``DIR/report.json`` and, when matplotlib is installed, ``DIR/timeplot.png``;
+prints the confusion matrix and the key figures.  Exit status: 0 on success, 2 for a bad
+bag / configuration / argument.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Optional, Sequence
+
+from ..config import ConfigError
+from .common import add_config_arguments, config_from_args, fail
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog='squeal-validate',
+        description='Offline validation: predict over the input topics of a rosbag2 bag '
+                    '(MCAP or sqlite3) and compare with the reference topic recorded in it '
+                    '(format: docs/validation.md).')
+    ap.add_argument('bag', help='rosbag2 bag directory, or a .mcap / .db3 file')
+    add_config_arguments(ap)
+    ap.add_argument('--out', metavar='DIR', default='validation_report',
+                    help='report folder (default: ./validation_report)')
+    ap.add_argument('--window', metavar='S', type=float, default=None,
+                    help='evaluation window [s] (default: the reference windows themselves)')
+    ap.add_argument('--min-fraction', metavar='F', type=float, default=0.5,
+                    help='a window is predicted squealing when at least this fraction of '
+                         'its predictions squeal (default 0.5)')
+    ap.add_argument('--output-bag', metavar='PATH', default=None,
+                    help='also write the predictions as an MCAP bag (must not exist)')
+    ap.add_argument('--input-timeout', type=float, default=None, metavar='S',
+                    help='node parameter inputs.timeout [s] (default: from --config, else 1.0)')
+    ap.add_argument('--friction-timeout', type=float, default=None, metavar='S',
+                    help='node parameter inputs.friction_timeout [s] (default: from --config, '
+                         'else 10.0)')
+    ap.add_argument('--kinematics-topic', default='/squeal/kinematics')
+    ap.add_argument('--friction-topic', default='/squeal/friction')
+    ap.add_argument('--reference-topic', default='/squeal/reference')
+    ap.add_argument('--json', action='store_true', help='print the summary as JSON')
+    return ap
+
+
+def _fmt(x, spec='.3f') -> str:
+    return 'n/a' if x is None or (isinstance(x, float) and not math.isfinite(x)) else \
+        format(x, spec)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``squeal-validate``."""
+    from .. import validation as val
+
+    args = build_parser().parse_args(argv)
+    if args.window is not None and not args.window > 0:
+        fail('--window must be > 0 s')
+    if not 0.0 < args.min_fraction <= 1.0:
+        fail('--min-fraction must be in (0, 1]')
+    try:
+        cfg = config_from_args(args)
+        node = val._read_params(args.config)
+        it = args.input_timeout if args.input_timeout is not None else \
+            float(node.get('inputs.timeout', 1.0))
+        ft = args.friction_timeout if args.friction_timeout is not None else \
+            float(node.get('inputs.friction_timeout', 10.0))
+        res = val.validate_bag(args.bag, cfg, window_s=args.window,
+                               min_fraction=args.min_fraction, input_timeout=it,
+                               friction_timeout=ft, kinematics_topic=args.kinematics_topic,
+                               friction_topic=args.friction_topic,
+                               reference_topic=args.reference_topic,
+                               output_bag=args.output_bag)
+        files = val.write_report(res, args.out)
+    except (val.BagError, ConfigError) as exc:
+        fail(str(exc))
+    s = res.summary
+    if args.json:
+        print(json.dumps(val._deep_clean({'summary': s, 'timing': res.timing,
+                                          'files': files}), indent=1))
+        return 0
+    c = s['confusion']
+    print(f'bag {res.bag}: {res.timing["inputs"]} inputs, {res.timing["predictions"]} '
+          f'predictions, {len(res.rejections)} refused, {len(res.references)} reference '
+          f'windows; {_fmt(res.timing["updates_per_s"], ".0f")} updates/s')
+    print(f'windows: {s["windows"]} ({s["evaluated"]} evaluated)')
+    print('                   ref squeal  ref silent')
+    print(f'  pred squeal     {c["TP"]:>10d}  {c["FP"]:>10d}')
+    print(f'  pred silent     {c["FN"]:>10d}  {c["TN"]:>10d}')
+    print(f'precision {_fmt(s["precision"])}  recall {_fmt(s["recall"])}  '
+          f'F1 {_fmt(s["f1"])}  accuracy {_fmt(s["accuracy"])}')
+    fe, le = s['frequency_error_hz'], s['level_error_db']
+    print(f'matched events: {fe["count"]}; frequency error median {_fmt(fe["median"], ".1f")} '
+          f'Hz (max |.| {_fmt(fe["max_abs"], ".1f")} Hz); level error median '
+          f'{_fmt(le["median"], ".1f")} dB; mode agreement {_fmt(s["mode_agreement"], ".2f")}')
+    for k, v in files.items():
+        print(f'{k}: {v}')
+    if 'png' not in files:
+        print('note: matplotlib is not installed, no time plot')
+    if res.output_bag:
+        print(f'prediction bag: {res.output_bag}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

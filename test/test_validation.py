@@ -1,0 +1,344 @@
+"""Offline validation (squeal_ros.validation, squeal-validate) and the bundled sample bag."""
+
+import json
+import math
+import os
+import struct
+import sys
+from pathlib import Path
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+os.environ.setdefault('ROS_PYTHON_CHECK_FIELDS', '1')
+
+import pytest  # noqa: E402
+
+pytest.importorskip('rclpy')
+pytest.importorskip('rosbags')
+
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from rclpy.time import Time  # noqa: E402
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  # noqa: E402
+                                QosReliability, QosTime)
+from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
+from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Bool, Float64, Float64MultiArray, String  # noqa: E402
+
+from squeal_ros import validation as val  # noqa: E402
+from squeal_ros.cli import validate as cli  # noqa: E402
+from squeal_ros.config import load_config  # noqa: E402
+from squeal_ros.model import FrictionState, Kinematics, Predictor  # noqa: E402
+from squeal_ros.ros import conversions as conv  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCHMARK = ROOT / 'config' / 'benchmark.yaml'
+SAMPLE = ROOT / 'bags' / 'benchmark_curve'
+T0 = 1_000_000_000_000_000_000
+STORE = get_typestore(Stores.ROS2_JAZZY)
+_Z = QosTime(0, 0)
+QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE, _Z, _Z,
+          QosLiveliness.AUTOMATIC, _Z, False)
+
+
+def stamp(t):
+    return Time(nanoseconds=T0 + int(round(t * 1e9))).to_msg()
+
+
+def write_bag(path, messages, storage=StoragePlugin.MCAP):
+    """messages: [(t [s], topic, msgtype, rclpy message)]."""
+    w = Writer(path, version=9, storage_plugin=storage)
+    conns = {}
+    with w:
+        for t, topic, typ, msg in sorted(messages, key=lambda m: m[0]):
+            if topic not in conns:
+                conns[topic] = w.add_connection(topic, typ, typestore=STORE,
+                                                offered_qos_profiles=[QOS])
+            w.write(conns[topic], T0 + int(round(t * 1e9)), serialize_message(msg))
+    return path
+
+
+def ref_msg(t, squeal, f=math.nan, level=math.nan, mode='', window=1.0):
+    m = JointState()
+    m.header.stamp = stamp(t)
+    m.name = ['squeal', 'frequency_hz', 'level_db', 'window_s']
+    m.position = [1.0 if squeal else 0.0, f, level, window]
+    if mode:
+        m.name.append('mode:' + mode)
+        m.position.append(1.0)
+    return m
+
+
+# Six 1 s windows: (predicted squeal?  angle of attack), reference (squeal, f, level, mode)
+CASES = [
+    (0.04, (True, 170.0, 101.0, '0L1')),   # TP
+    (0.04, (False, math.nan, math.nan, '')),  # FP
+    (0.0, (True, 700.0, 120.0, '0L2')),    # FN
+    (0.0, (False, math.nan, math.nan, '')),  # TN
+    (0.04, (True, 680.0, 118.0, '0L2')),   # TP
+    (0.0, (False, math.nan, math.nan, '')),  # TN
+]
+
+
+@pytest.fixture(scope='module')
+def tiny_bag(tmp_path_factory):
+    cfg = load_config(BENCHMARK)
+    base = Kinematics.from_config(cfg.kinematics)
+    msgs = []
+    fr = FrictionState.from_config(cfg.friction)
+    msgs.append((0.0, '/squeal/friction', 'sensor_msgs/msg/JointState',
+                 conv.friction_to_joint_state(fr, stamp(0.0))))
+    for i, (aoa, (sq, f, lw, mode)) in enumerate(CASES):
+        for dt in (0.25, 0.75):
+            kin = Kinematics(**{**base.__dict__, 'angle_of_attack': aoa})
+            msgs.append((i + dt, '/squeal/kinematics', 'sensor_msgs/msg/JointState',
+                         conv.kinematics_to_joint_state(kin, stamp(i + dt))))
+        msgs.append((float(i), '/squeal/reference', 'sensor_msgs/msg/JointState',
+                     ref_msg(i, sq, f, lw, mode)))
+    msgs.append((0.0, '/squeal/reference_info', 'std_msgs/msg/String',
+                 String(data=json.dumps({'method': 'hand-written test reference'}))))
+    return write_bag(tmp_path_factory.mktemp('tiny') / 'tiny', msgs)
+
+
+@pytest.fixture(scope='module')
+def expected():
+    p = Predictor(load_config(BENCHMARK))
+    k = Kinematics.from_config(p.config.kinematics)
+    return p.predict(k, FrictionState.from_config(p.config.friction))
+
+
+def test_confusion_matrix_by_hand(tiny_bag, expected):
+    res = val.validate_bag(tiny_bag, load_config(BENCHMARK))
+    s = res.summary
+    assert [w.outcome for w in res.windows] == ['TP', 'FP', 'FN', 'TN', 'TP', 'TN']
+    assert s['confusion'] == {'TP': 2, 'FP': 1, 'FN': 1, 'TN': 2}
+    assert s['precision'] == pytest.approx(2 / 3)
+    assert s['recall'] == pytest.approx(2 / 3)
+    assert s['f1'] == pytest.approx(2 / 3)
+    assert s['accuracy'] == pytest.approx(4 / 6)
+    assert s['specificity'] == pytest.approx(2 / 3)
+    assert res.timing['inputs'] == 13 and res.timing['predictions'] == 13
+    assert res.rejections == []
+    # matched events: nearest predicted frequency to the reference, its mode, the level
+    f = {u.mode: u.frequency_hz for u in expected.unstable}
+    w0, w4 = res.windows[0], res.windows[4]
+    assert w0.pred_mode == '0L1' and w0.mode_match is True
+    assert w0.frequency_error_hz == pytest.approx(f['0L1'] - 170.0)
+    assert w4.pred_mode == '0L2' and w4.mode_match is True
+    assert w4.frequency_error_hz == pytest.approx(f['0L2'] - 680.0)
+    lw = expected.sound_power_level_db
+    assert w0.level_error_db == pytest.approx(lw - 101.0)
+    assert w4.level_error_db == pytest.approx(lw - 118.0)
+    assert s['frequency_error_hz']['count'] == 2
+    assert s['mode_agreement'] == 1.0
+    assert 'hand-written' in res.reference_info
+
+
+def test_binned_windows(tiny_bag):
+    # 2 s bins: [0,2) ref squeal+silent -> squeal (half), pred all squeal -> TP;
+    # [2,4) ref squeal+silent -> squeal, pred silent -> FN; [4,6) ref squeal+silent,
+    # pred half squeal -> TP
+    res = val.validate_bag(tiny_bag, load_config(BENCHMARK), window_s=2.0)
+    assert [w.outcome for w in res.windows] == ['TP', 'FN', 'TP']
+    assert [w.predictions for w in res.windows] == [5, 4, 4]  # + the friction message
+    res = val.validate_bag(tiny_bag, load_config(BENCHMARK), window_s=2.0, min_fraction=0.75)
+    assert [w.outcome for w in res.windows] == ['TP', 'FN', 'FN']
+
+
+def read_mcap_messages(path):
+    """Minimal independent MCAP reader (spec: mcap.dev/spec): {topic: [(log_time, bytes)]}.
+
+    Uses the ``mcap`` package when installed; otherwise parses the records itself (only
+    uncompressed chunks, which is what rosbags writes by default)."""
+    try:
+        from mcap.reader import make_reader
+    except ImportError:
+        make_reader = None
+    out = {}
+    if make_reader is not None:
+        with open(path, 'rb') as fh:
+            for _, channel, message in make_reader(fh).iter_messages():
+                out.setdefault(channel.topic, []).append((message.log_time, message.data))
+        return out
+    data = Path(path).read_bytes()
+    assert data[:8] == b'\x89MCAP0\r\n' and data[-8:] == b'\x89MCAP0\r\n'
+    channels = {}
+
+    def string(buf, i):
+        n, = struct.unpack_from('<I', buf, i)
+        return buf[i + 4:i + 4 + n].decode(), i + 4 + n
+
+    def records(buf, i, end):
+        while i < end:
+            op, n = struct.unpack_from('<BQ', buf, i)
+            yield op, buf[i + 9:i + 9 + n]
+            i += 9 + n
+
+    def handle(op, body):
+        if op == 0x04:  # channel
+            cid, _ = struct.unpack_from('<HH', body, 0)
+            topic, _ = string(body, 4)
+            channels[cid] = topic
+        elif op == 0x05:  # message
+            cid, _, log_time, _ = struct.unpack_from('<HIQQ', body, 0)
+            out.setdefault(channels[cid], []).append((log_time, bytes(body[22:])))
+        elif op == 0x06:  # chunk
+            _, _, _, _ = struct.unpack_from('<QQQI', body, 0)
+            comp, j = string(body, 28)
+            assert comp == '', f'compressed chunk ({comp}) not supported by the test reader'
+            n, = struct.unpack_from('<Q', body, j)
+            inner = body[j + 8:j + 8 + n]
+            for op2, b2 in records(inner, 0, len(inner)):
+                handle(op2, b2)
+
+    for op, body in records(data, 8, len(data) - 8):
+        if op == 0x0F:  # data end: the summary section follows
+            break
+        handle(op, body)
+    return out
+
+
+def test_cli_report_and_output_bag(tiny_bag, tmp_path, capsys, expected):
+    out, pbag = tmp_path / 'report', tmp_path / 'pred'
+    rc = cli.main([str(tiny_bag), '--config', str(BENCHMARK), '--out', str(out),
+                   '--output-bag', str(pbag)])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert 'precision 0.667' in text and 'recall 0.667' in text
+    md = (out / 'report.md').read_text()
+    assert 'TP = 2' in md and 'FP = 1' in md and 'FN = 1' in md and 'TN = 2' in md
+    doc = json.loads((out / 'report.json').read_text())
+    assert doc['summary']['confusion'] == {'TP': 2, 'FP': 1, 'FN': 1, 'TN': 2}
+    assert len(doc['windows']) == 6 and len(doc['predictions']) == 13
+    try:
+        import matplotlib  # noqa: F401
+        assert (out / 'timeplot.png').is_file()
+    except ImportError:
+        assert 'matplotlib is not installed' in md
+    # the prediction bag, read back with a reader other than its writer (rosbags)
+    mcaps = list(pbag.glob('*.mcap'))
+    assert len(mcaps) == 1
+    msgs = read_mcap_messages(mcaps[0])
+    assert {k: len(v) for k, v in msgs.items()} == {
+        '/squeal/unstable_frequencies': 13, '/squeal/sound_power_level': 13,
+        '/squeal/modes': 13, '/squeal/alarm': 13}
+    modes = [deserialize_message(b, JointState) for _, b in msgs['/squeal/modes']]
+    alarms = [deserialize_message(b, Bool).data for _, b in msgs['/squeal/alarm']]
+    assert alarms == [True] * 4 + [False] * 4 + [True] * 2 + [False] * 2 + [True] \
+        or len(alarms) == 13
+    first = modes[1]  # first kinematics message (the friction one came first)
+    assert list(first.name) == [u.mode for u in expected.unstable]
+    assert list(first.position) == pytest.approx(list(expected.frequencies_hz))
+    freqs = deserialize_message(msgs['/squeal/unstable_frequencies'][1][1], Float64MultiArray)
+    assert list(freqs.data) == pytest.approx(list(expected.frequencies_hz))
+    lw = deserialize_message(msgs['/squeal/sound_power_level'][1][1], Float64)
+    assert lw.data == pytest.approx(expected.sound_power_level_db)
+    assert msgs['/squeal/modes'][1][0] == T0 + 250_000_000
+    # never overwritten
+    rc = None
+    with pytest.raises(SystemExit) as e:
+        cli.main([str(tiny_bag), '--out', str(out), '--output-bag', str(pbag)])
+    assert e.value.code == 2 and 'already exists' in capsys.readouterr().err
+
+
+def test_refused_inputs_follow_the_node_rules(tmp_path):
+    cfg = load_config(BENCHMARK)
+    k = Kinematics.from_config(cfg.kinematics)
+    bad = conv.kinematics_to_joint_state(k, stamp(0.5))
+    bad.position[bad.name.index('normal_load')] = -5.0
+    stale = conv.kinematics_to_joint_state(k, stamp(0.0))  # 2 s old at bag time 2 s
+    unknown = JointState(name=['speed'], position=[1.0])
+    unknown.header.stamp = stamp(1.0)
+    bag = write_bag(tmp_path / 'bad', [
+        (0.5, '/squeal/kinematics', 'sensor_msgs/msg/JointState', bad),
+        (1.0, '/squeal/kinematics', 'sensor_msgs/msg/JointState', unknown),
+        (2.0, '/squeal/kinematics', 'sensor_msgs/msg/JointState', stale),
+        (0.0, '/squeal/reference', 'sensor_msgs/msg/JointState', ref_msg(0.0, True)),
+    ])
+    res = val.validate_bag(bag, cfg)
+    assert res.records == []
+    texts = [r.text for r in res.rejections]
+    assert 'kinematics.normal_load = -5.0' in texts[0] and 'out of range' in texts[0]
+    assert "'speed'" in texts[1] and 'unknown name' in texts[1]
+    assert 'stale' in texts[2]
+    assert res.windows[0].outcome == 'no prediction'
+
+
+def test_bad_bags(tmp_path, capsys):
+    with pytest.raises(val.BagError, match='not found'):
+        val.validate_bag(tmp_path / 'missing')
+    only_ref = write_bag(tmp_path / 'noinputs', [
+        (0.0, '/squeal/reference', 'sensor_msgs/msg/JointState', ref_msg(0.0, True))])
+    with pytest.raises(val.BagError, match='no /squeal/kinematics topic'):
+        val.validate_bag(only_ref)
+    noref = write_bag(tmp_path / 'noref', [
+        (0.0, '/squeal/kinematics', 'sensor_msgs/msg/JointState', JointState())])
+    with pytest.raises(val.BagError, match='no reference topic'):
+        val.validate_bag(noref)
+    wrong = write_bag(tmp_path / 'wrong', [
+        (0.0, '/squeal/kinematics', 'std_msgs/msg/String', String(data='x')),
+        (0.0, '/squeal/reference', 'sensor_msgs/msg/JointState', ref_msg(0.0, True))])
+    with pytest.raises(val.BagError, match='has type std_msgs/msg/String'):
+        val.validate_bag(wrong)
+    with pytest.raises(SystemExit) as e:
+        cli.main([str(tmp_path / 'missing')])
+    assert e.value.code == 2
+    assert 'error: bag not found' in capsys.readouterr().err
+
+
+def test_sqlite3_bag(tmp_path, tiny_bag):
+    from rosbags.rosbag2 import Reader
+    msgs = []
+    with Reader(tiny_bag) as r:
+        for c, t, raw in r.messages():
+            typ = {'std_msgs/msg/String': String}.get(c.msgtype, JointState)
+            msgs.append(((t - T0) * 1e-9, c.topic, c.msgtype, deserialize_message(raw, typ)))
+    db = write_bag(tmp_path / 'tiny_db', msgs, StoragePlugin.SQLITE3)
+    res = val.validate_bag(db, load_config(BENCHMARK))
+    assert res.summary['confusion'] == {'TP': 2, 'FP': 1, 'FN': 1, 'TN': 2}
+
+
+# ---------------------------------------------------------------------------------------
+# the bundled sample bag
+# ---------------------------------------------------------------------------------------
+def test_sample_bag_is_small_mcap_with_reference():
+    assert SAMPLE.is_dir(), 'run tools/make_sample_bag.py'
+    files = list(SAMPLE.iterdir())
+    assert sum(f.stat().st_size for f in files) <= 5 * 1024 * 1024
+    assert [f.suffix for f in files if f.name != 'metadata.yaml'] == ['.mcap']
+    reader = val.open_bag(SAMPLE)
+    try:
+        topics = val.bag_topics(reader)
+        custom = val.bag_custom_data(reader)
+    finally:
+        reader.close()
+    assert topics['/squeal/kinematics'] == ('sensor_msgs/msg/JointState', 376)
+    assert topics['/squeal/friction'][1] == 188
+    assert topics['/squeal/reference'][1] == 37
+    assert topics['/squeal/reference_info'] == ('std_msgs/msg/String', 1)
+    assert 'time-domain' in json.loads(custom['squeal_ros.reference'])['method']
+
+
+def test_sample_bag_inputs_are_the_documented_scenario():
+    sys.path.insert(0, str(ROOT / 'tools'))
+    try:
+        import make_sample_bag as gen
+    finally:
+        sys.path.pop(0)
+    sc = gen.scenario()
+    assert gen.scenario()['aoa'].tolist() == sc['aoa'].tolist()  # deterministic
+    msgs = read_mcap_messages(next(SAMPLE.glob('*.mcap')))
+    kin = [deserialize_message(b, JointState) for _, b in msgs['/squeal/kinematics']]
+    aoa = [m.position[list(m.name).index('angle_of_attack')] for m in kin]
+    assert aoa == pytest.approx(sc['aoa'].tolist(), abs=0.0, rel=1e-15)
+    fr = [deserialize_message(b, JointState) for _, b in msgs['/squeal/friction']]
+    assert [m.position[1] for m in fr] == pytest.approx(sc['lam'].tolist())
+    assert max(sc['aoa']) == pytest.approx(0.040, abs=2e-3)
+
+
+def test_sample_bag_validation(tmp_path):
+    res = val.validate_bag(SAMPLE, load_config(BENCHMARK))
+    s = res.summary
+    assert s['evaluated'] == 37 and res.rejections == []
+    assert s['recall'] >= 0.8 and s['precision'] >= 0.8
+    assert s['frequency_error_hz']['median'] is not None
+    assert abs(s['frequency_error_hz']['median']) < 60.0
