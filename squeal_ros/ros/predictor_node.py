@@ -35,7 +35,6 @@ import time
 from dataclasses import asdict, replace
 from typing import Any, Dict, Optional, Tuple
 
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
@@ -51,6 +50,7 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray
 from ..config import ConfigError, SquealConfig
 from ..model import FrictionState, Kinematics, Prediction, Predictor
 from . import conversions as conv
+from . import process
 from .diagnostics import ERROR, OK, WARN, DiagnosticsUpdater
 from .parameters import config_from_node, declare_parameters, node_values, staged_config
 
@@ -564,7 +564,7 @@ class SquealPredictorNode(LifecycleNode):
 
 def main(args=None) -> int:
     """Entry point of ``squeal-predictor`` (``ros2 run squeal_ros squeal-predictor``)."""
-    rclpy.init(args=args)
+    process.init(args)
     node = None
     executor = None
     rc = 0
@@ -572,18 +572,14 @@ def main(args=None) -> int:
         node = SquealPredictorNode()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
+        process.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as exc:
         print(f'squeal_predictor: {exc}', file=sys.stderr)
         rc = 1
     finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        process.shutdown(executor, [node])
     return rc
 
 

@@ -60,6 +60,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from ..validation import BagError, bag_topics, iter_bag, normalize_topic, open_bag
+from . import process
 
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
@@ -462,7 +463,7 @@ def main(args=None) -> int:
     Exits 0 at the end of the bag (never, with ``loop``), 1 when the bag or a parameter is
     unusable or the bag is found damaged during playback.
     """
-    rclpy.init(args=args)
+    process.init(args)
     node = None
     executor = None
     rc = 0
@@ -474,8 +475,7 @@ def main(args=None) -> int:
             return 1
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok() and not node.finished.is_set():
-            executor.spin_once(timeout_sec=0.1)
+        process.spin(executor, node.finished.is_set)
         end = time.monotonic() + 0.5  # let DDS deliver the last samples
         while rclpy.ok() and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
@@ -485,11 +485,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        process.shutdown(executor, [node])
     return rc
 
 
