@@ -35,8 +35,7 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     rounding for the piecewise-smooth integrand (physics.md 10.2).
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
-    mu_max = float(law.friction.mu(0.0))
-    v_sat = 3.0 * mu_max * normal_load * law.rolling_speed / law.lateral_creep_coefficient
+    v_sat = _saturation_slip(law, normal_load)
 
     def angle(v):
         return np.arccos(np.clip((v - v0) / V, -1.0, 1.0))
@@ -51,15 +50,28 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     return F1 / V
 
 
-# a short table covering the usual falling branch (just above v0), tried first
-_U_SHORT = np.array([0.9, 0.97, 0.99, 1.0, 1.003, 1.01, 1.03, 1.1])
+# short table of the usual falling branch: from the peak of N_DF, where the slip minimum
+# v0 - V touches the SHE creep range (V ~ v0 - v_sat), to just past reversal
+_U_SHORT = np.array([0.2, 0.4, 0.6, 0.8, 1.0])
+_U_SHORT_TAIL = np.array([1.003, 1.01, 1.03, 1.1])
+
+
+def _saturation_slip(law: CreepLaw, normal_load: float) -> float:
+    """Slip velocity [m/s] where the SHE law saturates at zero slip friction: 3 mu(0) N V/K."""
+    return (3.0 * float(law.friction.mu(0.0)) * normal_load * law.rolling_speed
+            / law.lateral_creep_coefficient)
 
 
 def amplitude_table(law: CreepLaw, v_x: float, v0: float, normal_load: float,
                     short: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(V, N_DF(V)) on a table of amplitudes around and above |v0| (one vectorised call)."""
     scale = max(abs(v0), 1e-3)
-    V = (_U_SHORT if short else _U_TABLE) * scale
+    if short:
+        peak = max(1.0 - _saturation_slip(law, normal_load) / scale, 0.05)
+        u = np.concatenate([[0.8 * peak], peak + (1.0 - peak) * _U_SHORT, _U_SHORT_TAIL])
+    else:
+        u = _U_TABLE
+    V = u * scale
     return V, describing_function(law, v_x, v0, normal_load, V)
 
 
