@@ -67,3 +67,8 @@ def test_every_parameter_has_unit_description_and_legal_default():
     for p in parameters():
         assert p.spec.description and p.spec.unit
         with_values(SquealConfig(), {p.name: p.value})
+
+
+def test_concave_tread_sharper_than_rail_is_refused():
+    with pytest.raises(ConfigError, match='relative lateral curvature'):
+        with_values(SquealConfig(), {'wheel.transverse_curvature': -10.0})

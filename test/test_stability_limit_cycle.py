@@ -146,3 +146,33 @@ def test_radiation_efficiency_limits():
     assert radiation_efficiency(f, 'axial', 0, a, c0) == pytest.approx(0.030 * ka ** 4, rel=0.02)
     assert radiation_efficiency(20000.0, 'axial', 4, a, c0) > 0.99
     assert radiation_efficiency(3139.0, 'axial', 4, a, c0) > 0.9
+
+
+def test_toy_model_table_9_6():
+    # physics.md 9.6: two modes with normal coupling, rigid rail, c = 2000 N s/m,
+    # mu_N = 0.25, s0 = +1: crossings 722 / 1803 Hz, roots 653.8 / 1817.2 Hz with growth
+    # rates +93.1 / +45.5 1/s (state-space eigenvalues); c = 50: stable
+    from squeal_ros.model.mobility import ContactPoint, SystemMobility
+    from squeal_ros.model.stability import complex_roots, find_crossings
+    from squeal_ros.model.track import RigidTrack
+    fr = np.array([678.0, 1787.0])
+    w = np.unique(np.concatenate([2 * math.pi * np.geomspace(50, 6500, 6000),
+                                  2 * math.pi * np.linspace(600, 1900, 20000)]))
+    system = SystemMobility(2 * math.pi * fr, np.array([1e-3, 1e-3]), RigidTrack(), w)
+    cp = ContactPoint(np.array([0.30, 0.25]), np.array([0.05, -0.04]), 8.7e8, 1.06e9, 0.0)
+
+    def loop(c):
+        def G_at(s, rail=None):
+            from squeal_ros.model.mobility import loop_terms
+            A, B0 = loop_terms(*system.total(s, cp))
+            return c * A + 0.25 * B0
+        return G_at
+
+    G = loop(2000.0)
+    wc, reg, _ = find_crossings(w, G(1j * w), G)
+    assert np.allclose(wc / (2 * math.pi), [722, 1803], atol=1.5)
+    roots, _ = complex_roots(lambda s, idx: G(s), wc, 2 * math.pi * 20)
+    assert np.allclose(roots.imag / (2 * math.pi), [653.8, 1817.2], atol=0.1)
+    assert np.allclose(roots.real, [93.1, 45.5], atol=0.2)
+    G = loop(50.0)
+    assert find_crossings(w, G(1j * w), G)[0].size == 0

@@ -41,11 +41,20 @@ def run_cases(base) -> List[Dict]:
         cfg = with_values(base, {'track.model': track, 'friction.law': law})
         predictor = Predictor(cfg) if predictor is None else predictor.reconfigured(cfg)
         pred = predictor.predict()
-        ours = {u.mode: u for u in pred.unstable}
         paper = PAPER[(track, law)]
-        for mode in sorted(set(ours) | set(paper), key=lambda m: (m[0] != '0', m)):
-            u = ours.get(mode)
-            vt, isvr = paper.get(mode, (None, None))
+        # pair each published instability with our nearest one of the same wheel mode;
+        # ours that pair with none get rows of their own (several per mode are possible)
+        left = list(pred.unstable)
+        pairs = []
+        for mode, (vt, isvr) in paper.items():
+            same = [u for u in left if u.mode == mode]
+            u = min(same, key=lambda x: abs(x.frequency_hz - vt)) if same else None
+            if u is not None:
+                left.remove(u)
+            pairs.append((mode, u, vt, isvr))
+        pairs += [(u.mode, u, None, None) for u in left]
+        pairs.sort(key=lambda p: p[1].frequency_hz if p[1] else p[2])
+        for mode, u, vt, isvr in pairs:
             row = {'track': track, 'friction': law, 'mode': mode,
                    'paper_vibratec_hz': vt, 'paper_isvr_hz': isvr,
                    'ours_hz': u.frequency_hz if u else None,

@@ -108,6 +108,12 @@ def validate(config: SquealConfig) -> SquealConfig:
     if s.min_frequency >= s.max_frequency:
         raise ConfigError('solver.min_frequency', s.min_frequency,
                           f'must be below solver.max_frequency = {s.max_frequency:g} Hz')
+    curv = config.wheel.transverse_curvature + 1.0 / config.rail.crown_radius
+    if curv <= 0.0:
+        raise ConfigError('wheel.transverse_curvature', config.wheel.transverse_curvature,
+                          'the relative lateral curvature (wheel + 1/rail.crown_radius = '
+                          f'{curv:g} 1/m) must be positive for a Hertz contact: a concave '
+                          'tread must be flatter than the rail crown')
     if config.wheel.modes_file and not Path(config.wheel.modes_file).is_file():
         raise ConfigError('wheel.modes_file', config.wheel.modes_file, 'file not found')
     return config

@@ -116,7 +116,9 @@ def linearise(law: CreepLaw, v_x: float, v_t: float, normal_load: float) -> Line
     nn = np.array([normal_load, normal_load, normal_load, normal_load + hn, normal_load - hn])
     f = law.force_t(v_x, vt, nn)
     c = (f[1] - f[2]) / (2.0 * hv)
-    s0 = float(np.sign(v_t))
+    # direction of the steady lateral slip as seen by the force (spin included):
+    # the force on the wheel opposes it
+    s0 = float(-np.sign(f[0]))
     mu_n = -s0 * (f[3] - f[4]) / (2.0 * hn)
     V = law.rolling_speed
     vs = math.hypot(v_x, v_t)

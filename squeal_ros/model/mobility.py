@@ -99,7 +99,12 @@ class SystemMobility:
         if self._rigid:
             z = np.zeros(s.shape, dtype=complex)
             return z, z, z
-        w = np.minimum(np.maximum(np.abs(s.imag), self._w[0]), self._w[-1])
+        if np.any(s.imag < 0):  # real system: Y(conj s) = conj Y(s)
+            lower = s.imag < 0
+            out = self.rail_yz(np.where(lower, np.conj(s), s))
+            return tuple(np.where(lower, np.conj(y), y) for y in out)
+        # outside the table (below f_min / above f_max) the end values are held
+        w = np.minimum(np.maximum(s.imag, self._w[0]), self._w[-1])
         k = np.minimum(np.maximum(np.searchsorted(self._w, w) - 1, 0), self._w.size - 2)
         h = self._h[k]
         t = (w - self._w[k]) / h

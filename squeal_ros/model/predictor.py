@@ -58,6 +58,23 @@ def frequency_grid(f_min: float, f_max: float, modes: WheelModes, coarse_resolut
 
 
 @dataclass(frozen=True)
+class OperatingPoint:
+    """Checked inputs, static contact, creep law and linearisation of one curving state.
+
+    ``point`` holds the contact-frame mode shapes and contact stiffnesses; shared by the
+    frequency-domain prediction and the time-domain reference model (one definition).
+    """
+
+    kinematics: Kinematics
+    friction: FrictionState
+    hertz: HertzContact
+    kalker: KalkerCoefficients
+    point: ContactPoint
+    creep: CreepLaw
+    linearisation: Linearisation
+
+
+@dataclass(frozen=True)
 class _ContactState:
     hertz: HertzContact
     kalker: KalkerCoefficients
@@ -78,16 +95,18 @@ class Predictor:
     """
 
     def __init__(self, config: Optional[SquealConfig] = None, *,
-                 _modes: Optional[WheelModes] = None, _track: Optional[RailMobility] = None):
+                 wheel_modes: Optional[WheelModes] = None,
+                 _track: Optional[RailMobility] = None):
+        """``wheel_modes`` replaces the modes file (e.g. a subset of its modes)."""
         self.config = validate(SquealConfig() if config is None else config)
         cfg = self.config
-        if _modes is None:
+        if wheel_modes is None:
             try:
-                _modes = load_wheel_modes(cfg.wheel.modes_file or None)
+                wheel_modes = load_wheel_modes(cfg.wheel.modes_file or None)
             except WheelModesError as exc:
                 raise ConfigError('wheel.modes_file', cfg.wheel.modes_file, str(exc)) from None
-        self.base_modes = _modes
-        self.modes = _modes.with_damping_scale(cfg.wheel.damping_scale)
+        self.base_modes = wheel_modes
+        self.modes = wheel_modes.with_damping_scale(cfg.wheel.damping_scale)
         s = cfg.solver
         if float(self.modes.frequency.min()) <= 0:
             raise ConfigError('wheel.modes_file', cfg.wheel.modes_file, 'frequencies must be > 0')
@@ -140,7 +159,7 @@ class Predictor:
                 2.0 * (1.0 + config.contact.poisson_ratio))
             new._set_radiation()
             return new
-        return Predictor(config, _modes=self.base_modes if same_wheel else None,
+        return Predictor(config, wheel_modes=self.base_modes if same_wheel else None,
                          _track=self.track if (config.rail == old.rail and config.track ==
                                                old.track and same_solver) else None)
 
@@ -190,9 +209,14 @@ class Predictor:
         return st
 
     # -- prediction ---------------------------------------------------------------------
+    def operating_point(self, kinematics: Optional[Kinematics] = None,
+                        friction: Optional[FrictionState] = None) -> OperatingPoint:
+        """Checked inputs, static contact, creep law and linearisation (defaults: params)."""
+        kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
+        return OperatingPoint(kin, fr, st.hertz, st.kalker, st.point, creep, lin)
+
     def _operating_point(self, kinematics: Optional[Kinematics],
                          friction: Optional[FrictionState]):
-        """Checked inputs, contact state, creep law and its linearisation."""
         kin = self.default_kinematics() if kinematics is None else kinematics
         fr = self.default_friction() if friction is None else friction
         self.check_inputs(kin, fr)
@@ -239,9 +263,14 @@ class Predictor:
                                       start)
         unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode, loop_parts,
                                       kin)
+        notes = tuple(
+            f'{u.mode} {u.frequency_hz:.1f} Hz: normal force harmonic {u.normal_force_n:.3g} N '
+            f'exceeds half the static load; loss of contact is likely and is not modelled '
+            f'(the normal channel of the power balance is linear)'
+            for u in unstable if u.normal_force_n > 0.5 * kin.normal_load)
         return Prediction(kinematics=kin, friction=fr, contact=st.hertz, kalker=st.kalker,
                           linearisation=lin, unstable=unstable, upward_crossings=n_up,
-                          spurious_roots=n_spur)
+                          spurious_roots=n_spur, notes=notes)
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,
                              loop_parts) -> np.ndarray:
@@ -253,6 +282,13 @@ class Predictor:
         Q = (1.0 - kB * st.B0) / st.A
         sgn = np.sign(Q.imag)
         changes = np.flatnonzero(sgn[:-1] != sgn[1:])
+        if not changes.size:
+            return w_lc
+        # a sign change of Im Q across a pole of Q (a zero of A) is not a balance: there
+        # Im Q jumps between large values; at a root it passes through zero continuously
+        root_like = (np.abs(Q.imag[changes]) + np.abs(Q.imag[changes + 1])
+                     < np.abs(Q.real[changes]) + np.abs(Q.real[changes + 1]))
+        changes = changes[root_like]
         if not changes.size:
             return w_lc
         ic = np.searchsorted(self.omega, wc)

@@ -163,7 +163,7 @@ class RailStateSpace:
                     'band_hz': [self.f_min, self.f_max]}
 
 
-def fit_track(track, f_min: float = 50.0, f_max: float = 6500.0, n_pairs: int = 8,
+def fit_track(track, f_min: float = 50.0, f_max: float = 6500.0, n_pairs: int = 6,
               n_points: int = 800) -> RailStateSpace:
     """Rational fits of ``track.mobility`` (lateral, vertical) over [f_min, f_max] Hz."""
     w = TWO_PI * np.geomspace(f_min, f_max, n_points)

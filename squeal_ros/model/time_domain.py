@@ -6,7 +6,8 @@ nonlinear normal force :func:`.contact.hertz_normal_force`, Kalker coefficients,
 law :meth:`.creep.CreepLaw.force_t` (Kalker + Shen-Hedrick-Elkins, friction coefficient of
 :func:`.friction.make_friction_law` at the instantaneous sliding speed, force reversal when
 the slip changes sign), wheel modes of :func:`.wheel.load_wheel_modes` rotated into the
-contact frame by :func:`.wheel.rotate_shapes`, rail from :func:`.track.make_track`.
+contact frame by :func:`.wheel.rotate_shapes`, rail from :func:`.track.make_track`; the
+operating point itself comes from :meth:`.predictor.Predictor.operating_point`.
 
 State and equations (deviations from the steady curving state; contact frame t, n)
 ----------------------------------------------------------------------------------
@@ -74,13 +75,12 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..config import SquealConfig, validate
-from .contact import hertz_normal_force, kalker_coefficients, solve_contact
-from .creep import CreepLaw, linearise, steady_slip
-from .friction import make_friction_law
+from ..config import ConfigError, SquealConfig, validate
+from .contact import hertz_normal_force
+from .predictor import Predictor
 from .rail_fit import RailStateSpace, fit_track
 from .track import make_track
-from .wheel import WheelModes, load_wheel_modes, rotate_shapes
+from .wheel import WheelModes, load_wheel_modes
 
 TWO_PI = 2.0 * math.pi
 
@@ -371,24 +371,22 @@ class TimeDomainModel:
         self.config = cfg = validate(SquealConfig() if config is None else config)
         base = load_wheel_modes(cfg.wheel.modes_file or None) if wheel_modes is None \
             else wheel_modes
-        self.modes = subset_modes(base, modes).with_damping_scale(cfg.wheel.damping_scale)
-        kin, fr, ct = cfg.kinematics, cfg.friction, cfg.contact
-        self.hertz = solve_contact(kin.normal_load, cfg.wheel.rolling_radius,
-                                   cfg.wheel.transverse_curvature, cfg.rail.crown_radius,
-                                   ct.youngs_modulus, ct.poisson_ratio)
-        kal = kalker_coefficients(self.hertz.a, self.hertz.b, ct.poisson_ratio)
-        law = make_friction_law(fr.law, fr.static_coefficient, fr.dynamic_ratio, fr.decay)
-        G = ct.youngs_modulus / (2.0 * (1.0 + ct.poisson_ratio))
-        spin = -math.sin(kin.contact_angle) / cfg.wheel.rolling_radius  # as Predictor
-        self.creep = CreepLaw.build(self.hertz, kal, G, kin.rolling_speed, spin, law)
-        self.v_x, self.v0 = steady_slip(kin.rolling_speed, kin.angle_of_attack,
-                                        kin.longitudinal_creepage)
+        # the operating point (contact, creep law, linearisation, contact-frame shapes) is
+        # built by the frequency-domain predictor: one definition for both methods
+        self.predictor = Predictor(cfg, wheel_modes=subset_modes(base, modes))
+        self.modes = self.predictor.modes
+        op = self.predictor.operating_point()
+        kin = op.kinematics
+        self.hertz, self.creep, self.linearisation = op.hertz, op.creep, op.linearisation
+        self.v_x, self.v0 = op.linearisation.v_x, op.linearisation.v0
         self.N0 = float(kin.normal_load)
-        self.linearisation = linearise(self.creep, self.v_x, self.v0, self.N0)
         self.F0 = float(self.creep.force_t(self.v_x, self.v0, self.N0))
-        phi_y, phi_z = self.modes.shapes_at(kin.lateral_contact_position)
-        self.phi_t, self.phi_n = rotate_shapes(phi_y, phi_z, kin.contact_angle)
+        self.phi_t, self.phi_n = op.point.phi_t, op.point.phi_n
         self.angle = float(kin.contact_angle)
+        if cfg.track.model != 'rigid' and cfg.rail.contact_height * cfg.rail.contact_offset:
+            raise ConfigError('rail.contact_offset', cfg.rail.contact_offset,
+                              'the rail roll cross mobility (contact_height x contact_offset '
+                              '!= 0) is not represented in the time-domain rail fit')
         self.track_model = cfg.track.model
         if cfg.track.model == 'rigid':
             self.rail = None
