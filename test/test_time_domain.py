@@ -53,7 +53,10 @@ def test_single_mode_amplitude_matches_power_balance(rigid_run):
     # first harmonic of the stationary slip velocity vs the power-balance slip amplitude
     assert v_td == pytest.approx(fd.slip_amplitude_m_s, rel=0.10)
     assert wheel[0][1] == pytest.approx(fd.amplitude_m_s, rel=0.10)
-    assert f_td == pytest.approx(fd.frequency_hz, rel=0.02)
+    # the time-domain cycle runs a few % below the crossing: at each trough the slip dwells
+    # in the creep range, which lengthens the period (a genuine model difference, reported
+    # in docs/time_domain.md; the mono-harmonic balance cannot show it)
+    assert f_td == pytest.approx(fd.frequency_hz, rel=0.04)
     assert res.dominant_mode() == MODE
     # reversal is what limits the amplitude (physics.md 10.4): the slip just crosses zero
     assert res.slip_velocity.min() < 0.0 < res.slip_velocity.min() + 0.05 * res.steady_slip

@@ -60,15 +60,17 @@ def twist_ratio(n: int) -> float:
 def axial_modes(freqs: dict) -> list:
     """Axial (out-of-plane) tyre modes with n = 1..4 nodal diameters, no nodal circle."""
     m_modal = M_TYRE / 2.0            # cos(n theta) distribution over the ring, n >= 1
-    phi_t = 1.0 / math.sqrt(m_modal)
+    phi_c = 1.0 / math.sqrt(m_modal)  # axial shape at the section centroid (radius R_M)
     out = []
     for n, label in enumerate(('0L1', '0L2', '0L3', '0L4'), start=1):
         w = 2 * math.pi * freqs[label]
         zeta = ZETA_STEEL + 0.5 * ETA_RUBBER * K_RUBBER_AXIAL / (M_TYRE * w * w)
         # tyre section rotation per unit axial displacement (ring out-of-plane theory)
         beta = twist_ratio(n)
-        # radial component at a point y_c + e0 from the section centre: beta (y_c + e0)
-        shape_n = [beta * phi_t * (y + E0) for y in POSITIONS]
+        # the section rotation adds beta (R_W - R_M) to the axial motion at the tread, and
+        # gives the radial component beta (y_c + e0) at lateral offset y_c + e0
+        phi_t = phi_c * (1.0 + beta * (R_W - R_M))
+        shape_n = [beta * phi_c * (y + E0) for y in POSITIONS]
         out.append(dict(label=label, frequency=freqs[label], damping=zeta, nodal_diameters=n,
                         family='axial', shape_t=phi_t, shape_n=shape_n))
     return out
@@ -109,7 +111,9 @@ HEADER = f"""\
 # * damping ratio = {ZETA_STEEL:g} (steel) + (eta_rubber / 2) x (share of the modal strain
 #   energy stored in the rubber layer).
 # * axial modes 0L1..0L4 (0 nodal circles, n = 1..4 nodal diameters): modal mass at the
-#   contact = tyre mass / 2 (cos(n theta) distribution), shape_t = 1/sqrt(m).  The radial
+#   section centroid = tyre mass / 2 (cos(n theta) distribution), so the axial shape there is
+#   1/sqrt(m); at the tread (radius r_w, h/2 outside the centroid) the section rotation adds
+#   to it: shape_t = (1 + beta_n (r_w - R)) / sqrt(m).  The radial
 #   (normal) component at the contact is derived from the rotation of the tyre
 #   cross-section, from thin-ring out-of-plane theory with the twist condensed statically:
 #   beta_n = n^2 (EI + GJ) / (R (EI + n^2 GJ)) per unit axial displacement, and

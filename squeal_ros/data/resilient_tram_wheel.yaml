@@ -10,7 +10,9 @@
 # * damping ratio = 0.0001 (steel) + (eta_rubber / 2) x (share of the modal strain
 #   energy stored in the rubber layer).
 # * axial modes 0L1..0L4 (0 nodal circles, n = 1..4 nodal diameters): modal mass at the
-#   contact = tyre mass / 2 (cos(n theta) distribution), shape_t = 1/sqrt(m).  The radial
+#   section centroid = tyre mass / 2 (cos(n theta) distribution), so the axial shape there is
+#   1/sqrt(m); at the tread (radius r_w, h/2 outside the centroid) the section rotation adds
+#   to it: shape_t = (1 + beta_n (r_w - R)) / sqrt(m).  The radial
 #   (normal) component at the contact is derived from the rotation of the tyre
 #   cross-section, from thin-ring out-of-plane theory with the twist condensed statically:
 #   beta_n = n^2 (EI + GJ) / (R (EI + n^2 GJ)) per unit axial displacement, and
@@ -36,30 +38,30 @@ modes:
   - label: 0L1
     family: axial
     nodal_diameters: 1
-    frequency: 164.9837
-    damping: 2.0682e-02
-    shape_t: 0.171727
+    frequency: 164.9815
+    damping: 2.0683e-02
+    shape_t: 0.187339
     shape_n: [-0.0187339, -0.0156116, -0.0124892, -0.00936693, -0.00624462, -0.00312231, 0, 0.00312231, 0.00624462, 0.00936693, 0.0124892, 0.0156116, 0.0187339]
   - label: 0L2
     family: axial
     nodal_diameters: 2
     frequency: 677.0003
     damping: 1.3224e-03
-    shape_t: 0.171727
+    shape_t: 0.210108
     shape_n: [-0.046057, -0.0383808, -0.0307047, -0.0230285, -0.0153523, -0.00767617, 0, 0.00767617, 0.0153523, 0.0230285, 0.0307047, 0.0383808, 0.046057]
   - label: 0L3
     family: axial
     nodal_diameters: 3
-    frequency: 1786.9991
+    frequency: 1786.9996
     damping: 2.7544e-04
-    shape_t: 0.171727
+    shape_t: 0.22431
     shape_n: [-0.0630996, -0.052583, -0.0420664, -0.0315498, -0.0210332, -0.0105166, 0, 0.0105166, 0.0210332, 0.0315498, 0.0420664, 0.052583, 0.0630996]
   - label: 0L4
     family: axial
     nodal_diameters: 4
-    frequency: 3138.9983
+    frequency: 3138.9993
     damping: 1.5686e-04
-    shape_t: 0.171727
+    shape_t: 0.232133
     shape_n: [-0.0724876, -0.0604063, -0.0483251, -0.0362438, -0.0241625, -0.0120813, 0, 0.0120813, 0.0241625, 0.0362438, 0.0483251, 0.0604063, 0.0724876]
   - label: R0
     family: radial
