@@ -7,8 +7,9 @@ other and nothing leaves the process.
 import math
 import os
 import time
+from dataclasses import replace
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'OFF'  # in-process: never leave the process
 os.environ.setdefault('ROS_PYTHON_CHECK_FIELDS', '1')
 
 import pytest  # noqa: E402
@@ -349,6 +350,10 @@ def test_bad_kinematics_refused(harness, case, msg, field, value):
     assert h.status('prediction').level == DiagnosticStatus.ERROR
     assert len(h.freqs) == n  # no prediction from the bad message
     assert h.node.counts['rejected'] == 1
+    # its parameter services still answer
+    assert h.params.wait_for_services(5.0)
+    fut = h.params.get_parameters(['friction.law'])
+    assert h.spin_until(fut.done) and fut.result().values[0].string_value == 'falling'
     # the node keeps answering and the error clears with the next good message
     h.predict()
     assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
@@ -426,11 +431,15 @@ def test_rate_cap_drops_backlog(ctx):
     try:
         h.wait_matched()
         t0 = time.monotonic()
-        for _ in range(30):
-            h.send_kinematics()
+        base = Kinematics.from_config(SquealConfig().kinematics)
+        speeds = [4.0 + 0.05 * i for i in range(30)]
+        for v in speeds:
+            h.send_kinematics(kin=replace(base, rolling_speed=v))
             h.spin_for(0.01)
         elapsed = time.monotonic() - t0
         h.spin_for(0.5)  # the last pending message is predicted within 1/max_rate
+        # the prediction works on the newest state, not on a backlog
+        assert h.node.last_prediction.kinematics.rolling_speed == pytest.approx(speeds[-1])
         counts = h.node.counts
         assert counts['dropped'] > 0
         assert counts['predictions'] <= 4.0 * (elapsed + 0.5) + 2
@@ -462,6 +471,28 @@ def test_sim_time_stamps(ctx):
         assert h.spin_until(lambda: h.status('inputs') is not None and
                             'stale' in h.status('inputs').message)
         assert len(h.freqs) == n
+    finally:
+        h.close()
+
+
+def test_friction_missing_under_sim_time(ctx):
+    # the clock reads 0 at activation under use_sim_time; the friction watch must start at
+    # the first clock reading and warn once friction_timeout of sim time has passed
+    from rosgraph_msgs.msg import Clock
+    h = Harness(ctx, overrides=[Parameter('use_sim_time', value=True),
+                                Parameter('inputs.friction_timeout', value=0.5)])
+    try:
+        clock_pub = h.probe.create_publisher(Clock, '/clock', 10)
+        assert h.spin_until(lambda: clock_pub.get_subscription_count() > 0)
+        h.wait_matched()
+        for t in (1000.0, 1000.2, 1000.4, 1000.8, 1001.2):
+            clock_pub.publish(Clock(clock=rclpy.time.Time(seconds=t).to_msg()))
+            h.spin_for(0.05)
+            h.predict(stamp=rclpy.time.Time(seconds=t).to_msg())
+        assert h.spin_until(lambda: h.status('inputs') is not None and
+                            'squeal/friction: missing' in h.status('inputs').message, 3.0), \
+            h.status('inputs')
+        assert h.status('inputs').level == DiagnosticStatus.WARN
     finally:
         h.close()
 

@@ -7,7 +7,7 @@ import struct
 import sys
 from pathlib import Path
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'OFF'  # in-process: never leave the process
 os.environ.setdefault('ROS_PYTHON_CHECK_FIELDS', '1')
 
 import pytest  # noqa: E402

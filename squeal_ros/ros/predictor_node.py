@@ -10,7 +10,8 @@ Inputs (``sensor_msgs/JointState``, sensor-data QoS, overridable through
 
 Names that are not sent fall back to the ``kinematics.*`` / ``friction.*`` parameters.
 
-Outputs (reliable, depth 10, stamped with the ``header.stamp`` of the newest input used):
+Outputs (reliable, depth 10; ``squeal/modes`` carries the ``header.stamp`` of the newest
+input used, the std_msgs outputs have no header and are published together with it):
 
 * ``squeal/unstable_frequencies`` (``std_msgs/Float64MultiArray``): Hz, ascending, empty when
   stable;
@@ -20,10 +21,12 @@ Outputs (reliable, depth 10, stamped with the ``header.stamp`` of the newest inp
 * ``squeal/alarm`` (``std_msgs/Bool``, reliable + transient_local, depth 1);
 * ``/diagnostics``: ``"<node>: inputs"``, ``"<node>: prediction"``, ``"<node>: solver"``.
 
-Scheduling: the subscription callbacks only store the latest message; a steady-clock timer at
-``solver.max_rate`` validates what arrived and predicts once on the newest complete state.
-Messages overwritten before they were processed are counted as dropped, so the node never
-falls behind its inputs.
+Scheduling: the input subscriptions keep a queue of one sample; a callback stores the latest
+message and predicts at once if the last prediction is at least 1/``solver.max_rate`` old,
+otherwise a steady-clock timer runs the next prediction at the next allowed slot, on the
+newest complete state.  Messages overwritten while waiting are counted as ``dropped``;
+samples replaced in the DDS queue of one are not seen by the node (compare ``received``
+with the publisher's count).  The node never falls behind its inputs.
 """
 
 from __future__ import annotations
@@ -32,12 +35,14 @@ import math
 import sys
 import threading
 import time
+from collections import deque
 from dataclasses import asdict, replace
 from typing import Any, Dict, Optional, Tuple
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
@@ -102,6 +107,7 @@ class SquealPredictorNode(LifecycleNode):
         self._pubs: Dict[str, Any] = {}
         self._subs = []
         self._tick_timer = None
+        self._tick_lock = threading.Lock()  # one tick at a time, whoever triggers it
         self._last_tick = 0.0  # time.monotonic() of the last prediction tick
         self._active = False
         self._reset_state()
@@ -127,6 +133,9 @@ class SquealPredictorNode(LifecycleNode):
             self._inputs: Dict[str, Optional[_Input]] = {KINEMATICS_TOPIC: None,
                                                          FRICTION_TOPIC: None}
             self._errors: Dict[str, str] = {}
+            # steady-clock receive times of the last messages, for the input rates
+            self._rx_times = {KINEMATICS_TOPIC: deque(maxlen=20),
+                              FRICTION_TOPIC: deque(maxlen=20)}
             self._repredict = False
             self._activated_ns = 0
             self.counts = {'received': 0, 'accepted': 0, 'rejected': 0, 'dropped': 0,
@@ -197,6 +206,9 @@ class SquealPredictorNode(LifecycleNode):
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         with self._lock:
             self._active = False
+            # inputs waiting for a prediction belong to the session that ends here
+            self._pending = {KINEMATICS_TOPIC: None, FRICTION_TOPIC: None}
+            self._repredict = False
         self._stop_tick_timer()
         ret = super().on_deactivate(state)
         self._set_idle_diagnostics('inactive')
@@ -303,7 +315,8 @@ class SquealPredictorNode(LifecycleNode):
             repredict = bool(change.model_changed and self._active
                              and any(self._inputs.values()))
             self._repredict = self._repredict or repredict
-        if repredict:
+            waiting = any(m is not None for m in self._pending.values())
+        if repredict or waiting:  # a new rate timer starts idle: re-arm it for waiting work
             self._schedule_tick()
 
     # ------------------------------------------------------------------ inputs
@@ -317,6 +330,7 @@ class SquealPredictorNode(LifecycleNode):
                 if self._pending[topic] is not None:
                     self.counts['dropped'] += 1
                 self._pending[topic] = msg
+                self._rx_times[topic].append(time.monotonic())
             self._schedule_tick()
         return callback
 
@@ -358,6 +372,19 @@ class SquealPredictorNode(LifecycleNode):
 
     # ------------------------------------------------------------------ prediction
     def _tick(self) -> None:
+        # input callbacks, the timer and parameter sets may all trigger a tick; with a
+        # multi-threaded executor they could overlap: a busy tick leaves the work to the
+        # armed timer instead of running a second prediction concurrently
+        if not self._tick_lock.acquire(blocking=False):
+            if self._tick_timer is not None and self._tick_timer.is_canceled():
+                self._tick_timer.reset()
+            return
+        try:
+            self._tick_locked()
+        finally:
+            self._tick_lock.release()
+
+    def _tick_locked(self) -> None:
         with self._lock:
             if not self._active:
                 return
@@ -441,8 +468,10 @@ class SquealPredictorNode(LifecycleNode):
         self._publish(pred, stamp)
         changed = self._update_input_diagnostics(now_ns, publish=False)
         level = WARN if pred.squeal else OK
-        text = (f'squeal predicted: {len(pred.unstable)} unstable frequencies, '
-                f'L_W = {pred.sound_power_level_db:.1f} dB' if pred.squeal else 'stable')
+        # the text changes only with the number of instabilities (numbers go in the values),
+        # so "publish on change" does not follow every prediction
+        text = (f'squeal predicted: {len(pred.unstable)} unstable frequencies'
+                if pred.squeal else 'stable')
         d = self.diagnostics
         changed |= d.set('prediction', level, text, self._prediction_values(pred, stamp),
                          publish_on_change=False)
@@ -497,9 +526,15 @@ class SquealPredictorNode(LifecycleNode):
         with self._lock:
             kin, fr = self._inputs[KINEMATICS_TOPIC], self._inputs[FRICTION_TOPIC]
             errors = dict(self._errors)
+            if not self._activated_ns and now_ns:
+                # with use_sim_time the clock reads 0 at activation: start the friction
+                # watch at the first clock reading
+                self._activated_ns = now_ns
             activated = self._activated_ns
             counts = dict(self.counts)
             active = self._active
+            rates = {t: ((len(q) - 1) / (q[-1] - q[0]) if len(q) > 1 and q[-1] > q[0]
+                         else math.nan) for t, q in self._rx_times.items()}
         timeout = self._node_params['inputs.timeout']
         fr_limit = self._node_params['inputs.friction_timeout']
         defaults = []
@@ -519,6 +554,7 @@ class SquealPredictorNode(LifecycleNode):
             key = topic.split('/')[-1]
             age = (now_ns - inp.received_ns) * 1e-9 if inp else math.nan
             vals[f'{key}_age_s'] = age
+            vals[f'{key}_rate_hz'] = rates[topic]
             if active and inp is not None and timeout > 0 and age > timeout and \
                     topic == KINEMATICS_TOPIC:
                 problems.append(f'{topic}: no update for {age:.3g} s '
@@ -575,7 +611,7 @@ def main(args=None) -> int:
         process.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ConfigError as exc:
+    except (ConfigError, ParameterException) as exc:
         print(f'squeal_predictor: {exc}', file=sys.stderr)
         rc = 1
     finally:
