@@ -18,6 +18,7 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml'],
+    extras_require={'plots': ['matplotlib']},  # PNG time plot of squeal-validate
     zip_safe=False,
     maintainer='squeal_ros developers',
     maintainer_email='dev@squeal-ros.invalid',

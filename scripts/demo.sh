@@ -15,7 +15,8 @@ RATE=${RATE:-2.0}
 OUT=${OUT:-demo_report}
 case "$RATE" in *.*|*e*) ;; *) RATE="$RATE.0" ;; esac  # ROS double parameter
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$((100 + $$ % 100))}
+# domain ids 1-100 keep the DDS ports below the ephemeral port range
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$((1 + $$ % 100))}
 export PYTHONUNBUFFERED=1
 
 pids=()

@@ -507,10 +507,7 @@ def _read_params(config_path: Optional[str]) -> Dict[str, Any]:
     if not config_path:
         return {}
     from .config import read_params_file
-    try:
-        return read_params_file(config_path, 'squeal_predictor')
-    except ConfigError:
-        return {}
+    return read_params_file(config_path, 'squeal_predictor')  # ConfigError reaches the CLI
 
 
 def validate_bag(bag: str | Path, config: Optional[SquealConfig] = None, *,
@@ -566,7 +563,11 @@ def validate_bag(bag: str | Path, config: Optional[SquealConfig] = None, *,
         for conn, t, raw in iter_bag(reader, conns):
             if conn.topic in kinds:
                 n_inputs += 1
-                msg = deserialize_message(raw, JointState)
+                try:
+                    msg = deserialize_message(raw, JointState)
+                except Exception as exc:  # a corrupt payload: name it, never a traceback
+                    raise BagError(f'{bag}: cannot decode {conn.topic} at bag time '
+                                   f'{t * 1e-9:.3f} s as sensor_msgs/JointState: {exc}') from None
                 res = emu.feed(kinds[conn.topic], msg, t)
                 (records if isinstance(res, PredictionRecord) else rejections).append(res)
             elif conn.topic == ref_t:

@@ -45,7 +45,7 @@ def stamp(t):
 
 
 def write_bag(path, messages, storage=StoragePlugin.MCAP):
-    """messages: [(t [s], topic, msgtype, rclpy message)]."""
+    """messages: [(t [s], topic, msgtype, rclpy message or raw CDR bytes)]."""
     w = Writer(path, version=9, storage_plugin=storage)
     conns = {}
     with w:
@@ -53,7 +53,8 @@ def write_bag(path, messages, storage=StoragePlugin.MCAP):
             if topic not in conns:
                 conns[topic] = w.add_connection(topic, typ, typestore=STORE,
                                                 offered_qos_profiles=[QOS])
-            w.write(conns[topic], T0 + int(round(t * 1e9)), serialize_message(msg))
+            raw = msg if isinstance(msg, bytes) else serialize_message(msg)
+            w.write(conns[topic], T0 + int(round(t * 1e9)), raw)
     return path
 
 
@@ -283,6 +284,20 @@ def test_bad_bags(tmp_path, capsys):
         cli.main([str(tmp_path / 'missing')])
     assert e.value.code == 2
     assert 'error: bag not found' in capsys.readouterr().err
+    # a report or an output bag inside the input bag is refused before anything is written
+    before = sorted(p.name for p in noref.iterdir())
+    for args in (['--out', str(noref / 'report')], ['--output-bag', str(noref / 'pred')]):
+        with pytest.raises(SystemExit) as e:
+            cli.main([str(noref)] + args)
+        assert e.value.code == 2 and 'never modified' in capsys.readouterr().err
+    assert sorted(p.name for p in noref.iterdir()) == before
+    # a corrupt input payload (truncated CDR) is named, not a traceback
+    cut = serialize_message(JointState(name=['rolling_speed'], position=[5.0]))[:9]
+    bad = write_bag(tmp_path / 'corrupt', [
+        (0.0, '/squeal/kinematics', 'sensor_msgs/msg/JointState', cut),
+        (0.0, '/squeal/reference', 'sensor_msgs/msg/JointState', ref_msg(0.0, True))])
+    with pytest.raises(val.BagError, match='cannot decode /squeal/kinematics'):
+        val.validate_bag(bad)
 
 
 def test_sqlite3_bag(tmp_path, tiny_bag):

@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 from typing import Optional, Sequence
 
 from ..config import ConfigError
@@ -65,6 +66,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         fail('--window must be > 0 s')
     if not 0.0 < args.min_fraction <= 1.0:
         fail('--min-fraction must be in (0, 1]')
+    # outputs never go into the input bag, and an existing output bag is never replaced
+    bag_dir = Path(args.bag).resolve()
+    for what, target in (('--out', args.out), ('--output-bag', args.output_bag)):
+        if target is not None:
+            t = Path(target).resolve()
+            if t == bag_dir or bag_dir in t.parents:
+                fail(f'{what} {target} lies inside the input bag {args.bag}; a bag is never '
+                     'modified')
+    if args.output_bag is not None and Path(args.output_bag).exists():
+        fail(f'output bag {args.output_bag} already exists (it is never overwritten)')
     try:
         cfg = config_from_args(args)
         node = val._read_params(args.config)

@@ -600,7 +600,7 @@ class SquealPredictorNode(LifecycleNode):
 
 def main(args=None) -> int:
     """Entry point of ``squeal-predictor`` (``ros2 run squeal_ros squeal-predictor``)."""
-    process.init(args)
+    handlers = process.init(args)
     node = None
     executor = None
     rc = 0
@@ -615,7 +615,7 @@ def main(args=None) -> int:
         print(f'squeal_predictor: {exc}', file=sys.stderr)
         rc = 1
     finally:
-        process.shutdown(executor, [node])
+        process.shutdown(executor, [node], handlers)
     return rc
 
 

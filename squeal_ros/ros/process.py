@@ -11,7 +11,7 @@ executor, nodes, then the context.
 from __future__ import annotations
 
 import signal
-from typing import Callable, Iterable
+from typing import Any, Callable, Dict, Iterable
 
 import rclpy
 from rclpy.executors import Executor
@@ -24,11 +24,14 @@ def _interrupt(signum, frame):  # pragma: no cover - exercised by the process te
     raise KeyboardInterrupt
 
 
-def init(args=None) -> None:
-    """rclpy.init without rclpy's signal handlers; SIGINT/SIGTERM raise KeyboardInterrupt."""
+def init(args=None) -> Dict[int, Any]:
+    """rclpy.init without rclpy's signal handlers; SIGINT/SIGTERM raise KeyboardInterrupt.
+
+    Returns the previous handlers, for :func:`shutdown` to restore (``main`` may run
+    in-process, e.g. in tests).
+    """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    return {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
 
 
 def spin(executor: Executor, until: Callable[[], bool] = lambda: False) -> None:
@@ -37,11 +40,14 @@ def spin(executor: Executor, until: Callable[[], bool] = lambda: False) -> None:
         executor.spin_once(timeout_sec=SPIN_SLICE)
 
 
-def shutdown(executor: Executor | None, nodes: Iterable) -> None:
-    """Safe teardown: executor first, then the nodes, then the context."""
+def shutdown(executor: Executor | None, nodes: Iterable,
+             saved_handlers: Dict[int, Any] | None = None) -> None:
+    """Safe teardown: executor first, then the nodes, then the context; restore handlers."""
     if executor is not None:
         executor.shutdown()
     for node in nodes:
         if node is not None:
             node.destroy_node()
     rclpy.try_shutdown()
+    for sig, handler in (saved_handlers or {}).items():
+        signal.signal(sig, handler)

@@ -463,7 +463,7 @@ def main(args=None) -> int:
     Exits 0 at the end of the bag (never, with ``loop``), 1 when the bag or a parameter is
     unusable or the bag is found damaged during playback.
     """
-    process.init(args)
+    handlers = process.init(args)
     node = None
     executor = None
     rc = 0
@@ -485,7 +485,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        process.shutdown(executor, [node])
+        process.shutdown(executor, [node], handlers)
     return rc
 
 
