@@ -176,3 +176,18 @@ def test_toy_model_table_9_6():
     assert np.allclose(roots.real, [93.1, 45.5], atol=0.2)
     G = loop(50.0)
     assert find_crossings(w, G(1j * w), G)[0].size == 0
+
+
+def test_grid_refined_at_the_zeros_of_the_normal_mobility():
+    # with a cross mobility, the zeros of Y_nn (wheel held by the normal contact spring)
+    # are poles of the loop terms: the contact's grid resolves each of them
+    p = Predictor(with_values(SquealConfig(), {'track.model': 'rigid',
+                                               'kinematics.lateral_contact_position': 0.02}))
+    pred = p.predict()
+    c = p.curves()
+    f, nn = c['frequency_hz'], np.abs(c['Y_nn'])
+    k = int(np.argmin(np.where((f > 1400) & (f < 1700), nn, np.inf)))  # zero near 1.5 kHz
+    assert nn[k] < 0.2 * np.median(nn[(f > 1400) & (f < 1700)])
+    base = 2e-3 * f[k]  # relative step of the base grid away from the wheel modes
+    assert f[k + 1] - f[k] < 0.7 * base and f[k] - f[k - 1] < 0.7 * base
+    assert pred.squeal

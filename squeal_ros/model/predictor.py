@@ -81,6 +81,7 @@ class _ContactState:
     point: ContactPoint
     phi_axial: np.ndarray  # wheel-axes shape components, for radiation
     phi_radial: np.ndarray
+    omega: np.ndarray  # the grid [rad/s], refined for this contact where needed
     A: np.ndarray  # Ytt_c on the grid
     B0: np.ndarray  # Ynt/Ynn on the grid
     coupled: bool  # any tangential-normal cross mobility (wheel or rotated rail)
@@ -202,11 +203,51 @@ class Predictor:
         cp = ContactPoint(phi_t, phi_n, k_t, hz.k_n, angle)
         tt, tn, nn = self.system.total(self._s, cp, self._H, self._rail)
         A, B0 = loop_terms(tt, tn, nn)
-        st = _ContactState(hz, kal, cp, phi_y, phi_z, A, B0, bool(np.any(B0 != 0.0)))
+        omega = self.omega
+        coupled = bool(np.any(tn != 0.0))
+        if coupled:
+            # with a cross mobility, the zeros of Y_nn (poles of A and B0) matter too
+            extra = self._constrained_band(cp)
+            if extra.size:
+                A2, B2 = loop_terms(*self.system.total(1j * extra, cp))
+                omega = np.concatenate([omega, extra])
+                order = np.argsort(omega)
+                omega = omega[order]
+                A, B0 = np.concatenate([A, A2])[order], np.concatenate([B0, B2])[order]
+        st = _ContactState(hz, kal, cp, phi_y, phi_z, omega, A, B0, coupled)
         self._contacts[key] = st
         if len(self._contacts) > 16:
             self._contacts.popitem(last=False)
         return st
+
+    def _constrained_band(self, cp: ContactPoint) -> np.ndarray:
+        """Extra grid points [rad/s] around the zeros of Y_nn not resolved by the grid.
+
+        The zeros of the normal mobility are, to first order, the natural frequencies of the
+        wheel held at the contact by the normal contact spring: eigenvalues of
+        diag(w_r^2) + k_n phi_n phi_n^T (mass-normalised modes).  Each gets the fine spacing
+        of its own (eigenvector-weighted) damping where the base grid is coarser.
+        """
+        s = self.config.solver
+        w2, vec = np.linalg.eigh(np.diag(self.modes.omega ** 2)
+                                 + cp.k_n * np.outer(cp.phi_n, cp.phi_n))
+        zeta = (vec * vec).T @ self.modes.damping
+        parts = []
+        w_lo, w_hi = self.omega[0], self.omega[-1]
+        for wc, z in zip(np.sqrt(np.maximum(w2, 0.0)), zeta):
+            if not w_lo < wc < w_hi:
+                continue
+            step = 2.0 * z * wc / s.points_per_bandwidth
+            k = min(max(int(np.searchsorted(self.omega, wc)), 1), self.omega.size - 1)
+            if self.omega[k] - self.omega[k - 1] <= step:
+                continue  # already resolved (e.g. inside a wheel-mode band)
+            half = max(0.03, 40.0 * z) * wc
+            band = np.arange(max(w_lo, wc - half), min(w_hi, wc + half), step)
+            parts.append(band)
+        if not parts:
+            return np.zeros(0)
+        extra = np.unique(np.concatenate(parts))
+        return extra[~np.isin(extra, self.omega)]
 
     # -- prediction ---------------------------------------------------------------------
     def operating_point(self, kinematics: Optional[Kinematics] = None,
@@ -249,7 +290,7 @@ class Predictor:
             A, B0 = loop_terms(*self.system.total(s, cp, rail=rail))
             return lin.c * A + kB * B0
 
-        wc, reg, n_up = find_crossings(self.omega, G, G_at)
+        wc, reg, n_up = find_crossings(st.omega, G, G_at)
         imode = attribute_modes(self.system.modal(1j * wc), cp.phi_t, cp.phi_n)
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode],
                                   cp.phi_t[imode], lin.c)
@@ -291,9 +332,10 @@ class Predictor:
         changes = changes[root_like]
         if not changes.size:
             return w_lc
-        ic = np.searchsorted(self.omega, wc)
+        grid = st.omega
+        ic = np.searchsorted(grid, wc)
         pick = changes[np.argmin(np.abs(changes[None, :] - ic[:, None]), axis=1)]
-        near = np.abs(self.omega[pick] - wc) < 0.05 * wc
+        near = np.abs(grid[pick] - wc) < 0.05 * wc
         if near.any():
             p = pick[near]
 
@@ -301,7 +343,7 @@ class Predictor:
                 A, B0 = loop_parts(1j * w)
                 return ((1.0 - kB * B0) / A).imag
 
-            w_lc[near] = bracketed_roots(im_q, self.omega[p], self.omega[p + 1],
+            w_lc[near] = bracketed_roots(im_q, grid[p], grid[p + 1],
                                          Q.imag[p], Q.imag[p + 1], xtol=TWO_PI * 1e-4)
         return w_lc
 
@@ -370,14 +412,17 @@ class Predictor:
         """
         kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
         v_x, v_t = lin.v_x, lin.v0
-        tt, tn, nn = self.system.total(self._s, st.point, self._H, self._rail)
-        wtt, _, wnn = self.system.wheel_from_modal(self._H, st.point)
+        s = 1j * st.omega
+        H = self.system.modal(s)
+        rail = self.system.rail_yz(s)
+        tt, tn, nn = self.system.total(s, st.point, H, rail)
+        wtt, _, wnn = self.system.wheel_from_modal(H, st.point)
         v = np.linspace(0.0, max(2.0 * abs(v_t), 0.5), 401)
         force = creep.force_t(v_x, v, kin.normal_load)
         return {
-            'frequency_hz': self.omega / TWO_PI, 'Y_tt': tt, 'Y_tn': tn, 'Y_nn': nn,
+            'frequency_hz': st.omega / TWO_PI, 'Y_tt': tt, 'Y_tn': tn, 'Y_nn': nn,
             'Y_wheel_tt': wtt, 'Y_wheel_nn': wnn,
-            'Y_rail_lateral': self._rail[0], 'Y_rail_vertical': self._rail[1],
+            'Y_rail_lateral': rail[0], 'Y_rail_vertical': rail[1],
             'G': lin.c * st.A + lin.s0 * lin.mu_N * st.B0,
             'slip_velocity': v, 'creepage': v / kin.rolling_speed,
             'mu': creep.friction.mu(np.hypot(v_x, v)),
