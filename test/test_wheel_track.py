@@ -124,10 +124,11 @@ def test_rail_mobility_passive_and_benchmark_magnitudes():
     tr = ContinuousTrack(RailConfig(), TrackConfig())
     y_lat, y_vert = tr.mobility(W)
     assert np.all(y_lat.real >= 0) and np.all(y_vert.real >= 0)
-    # physics.md 12.3 table (vertical, Timoshenko, continuous support)
+    # physics.md 12.3 table (Timoshenko, continuous support), vertical and lateral
     f = np.array([166, 500, 678, 1787, 3139])
-    _, yv = tr.mobility(2 * math.pi * f)
+    yl, yv = tr.mobility(2 * math.pi * f)
     assert np.allclose(np.abs(yv), [3.1e-6, 2.1e-5, 9.6e-6, 4.5e-6, 4.1e-6], rtol=0.1)
+    assert np.allclose(np.abs(yl), [2.2e-5, 1.0e-5, 8.4e-6, 5.0e-6, 4.1e-6], rtol=0.1)
 
 
 def test_timoshenko_matches_wavenumber_integral():
