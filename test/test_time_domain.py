@@ -116,9 +116,12 @@ def test_loss_of_contact_zeroes_both_forces():
 def test_rail_fit_accuracy_and_passivity():
     cfg = with_values(SquealConfig(), {'track.model': 'continuous'})
     track = make_track(cfg.rail, cfg.track, 20.0, 6500.0)
-    fit = fit_track(track, 50.0, 6500.0)
+    fit = fit_track(track)  # the defaults used by TimeDomainModel
     e_lat, e_vert = fit_errors(fit, track, 50.0, 6500.0)
     assert e_lat < 0.06 and e_vert < 0.10
+    # a rail on pads has a finite static receptance: the fitted mobility vanishes at DC
+    assert abs(fit.lateral.mobility(np.array([1e-6]))[0]) < 1e-5 * np.abs(
+        track.mobility(2 * np.pi * np.array([50.0]))[0][0])
     assert fit.lateral.min_real_part > 0 and fit.vertical.min_real_part > 0
     assert np.all(fit.lateral.poles.real < 0) and np.all(fit.lateral.real_poles < 0)
 
@@ -135,9 +138,9 @@ def test_continuous_track_single_mode_short(single_mode_file):
     assert v == pytest.approx(pred.unstable[0].slip_amplitude_m_s, rel=0.25)
     assert v > pred.unstable[0].slip_amplitude_m_s
     e = res.energy_balance(0.06, 0.1)
-    # the rail fit has a slow real pole (~4 Hz quasi-static pad deflection) that is still
-    # charging at 0.06-0.1 s, so the storage term is not yet negligible here
-    assert e['into_rail_w'] > 0 and e['imbalance'] < 0.03
+    # with the rail fit held to Y(0) = 0 the rail stores no drifting energy: the balance
+    # closes to 1 % on the flexible track too
+    assert e['into_rail_w'] > 0 and e['imbalance'] < 0.01
 
 
 def test_cli_writes_outputs(tmp_path, capsys):

@@ -135,7 +135,11 @@ def vector_fit(omega: np.ndarray, Y: np.ndarray, n_pairs: int = 8, iterations: i
         real_poles = np.sort(-np.maximum(np.abs(z[is_real].real), 1e-3 * omega[0]))
         poles = np.sort_complex(z[~is_real & (z.imag > 0)])
     Phi = _basis(s, real_poles, poles)
-    c = _real_lstsq(Phi * w[:, None], Y * w)
+    # a rail on pads has a finite static receptance, so its mobility vanishes at s = 0:
+    # impose Y_fit(0) = 0 (heavily weighted row) or a static force would make the fitted
+    # rail drift (displacement growing linearly) under any change of the mean contact force
+    dc = _basis(np.zeros(1, dtype=complex), real_poles, poles) * (1e3 * w.max())
+    c = _real_lstsq(np.vstack([Phi * w[:, None], dc]), np.concatenate([Y * w, [0.0]]))
     nr = real_poles.size
     fit = RationalFit(real_poles, c[:nr], poles, c[nr::2] + 1j * c[nr + 1::2])
     rel = np.abs(fit.mobility(omega) - Y) * w
@@ -163,7 +167,7 @@ class RailStateSpace:
                     'band_hz': [self.f_min, self.f_max]}
 
 
-def fit_track(track, f_min: float = 50.0, f_max: float = 6500.0, n_pairs: int = 6,
+def fit_track(track, f_min: float = 20.0, f_max: float = 6500.0, n_pairs: int = 7,
               n_points: int = 800) -> RailStateSpace:
     """Rational fits of ``track.mobility`` (lateral, vertical) over [f_min, f_max] Hz."""
     w = TWO_PI * np.geomspace(f_min, f_max, n_points)

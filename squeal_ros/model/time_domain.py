@@ -367,7 +367,7 @@ class TimeDomainModel:
     def __init__(self, config: Optional[SquealConfig] = None,
                  modes: Optional[Sequence[str]] = None, *,
                  wheel_modes: Optional[WheelModes] = None,
-                 rail_fit: Optional[RailStateSpace] = None, rail_pairs: int = 6):
+                 rail_fit: Optional[RailStateSpace] = None, rail_pairs: int = 7):
         self.config = cfg = validate(SquealConfig() if config is None else config)
         base = load_wheel_modes(cfg.wheel.modes_file or None) if wheel_modes is None \
             else wheel_modes
@@ -394,7 +394,7 @@ class TimeDomainModel:
             self.rail = rail_fit if rail_fit is not None else fit_track(
                 make_track(cfg.rail, cfg.track, cfg.solver.min_frequency,
                            cfg.solver.max_frequency),
-                max(50.0, cfg.solver.min_frequency), cfg.solver.max_frequency, rail_pairs)
+                cfg.solver.min_frequency, cfg.solver.max_frequency, rail_pairs)
         self._assemble()
 
     # -- state-space assembly ---------------------------------------------------------------
