@@ -301,7 +301,7 @@ class Predictor:
             return G_at(s, self.system.rail_from_taylor(taylor[:, idx], s, wc[idx]))
 
         roots, n_spur = complex_roots(G_near, wc, TWO_PI * cfg.solver.min_frequency * 0.5,
-                                      start)
+                                      start, trust_start=not st.coupled)
         unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode, loop_parts,
                                       kin)
         notes = tuple(

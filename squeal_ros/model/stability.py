@@ -62,20 +62,33 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
     down = down[re_at_zero(down) > 0.5]
     if down.size == 0:
         return np.zeros(0), np.zeros(0), n_up
-    wc = bracketed_roots(lambda w, _: G_at(1j * w).imag, omega[down], omega[down + 1],
-                         im[down], im[down + 1], xtol=2 * math.pi * xtol_hz)
-    re = G_at(1j * wc).real
+    re = np.full(down.size, np.nan)  # Re G at each bracket's latest abscissa
+
+    def im_g(w, idx):
+        g = G_at(1j * w)
+        re[idx] = g.real
+        return g.imag
+
+    wc = bracketed_roots(im_g, omega[down], omega[down + 1], im[down], im[down + 1],
+                         xtol=2 * math.pi * xtol_hz)
+    # the root finder returns its latest abscissa, whose Re G is recorded; brackets that
+    # needed no iteration are evaluated here
+    todo = np.isnan(re)
+    if todo.any():
+        re[todo] = G_at(1j * wc[todo]).real
     keep = re > 1.0
     return wc[keep], re[keep], n_up
 
 
 def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
-                  min_omega: float, start: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+                  min_omega: float, start: np.ndarray | None = None,
+                  trust_start: bool = False) -> tuple[np.ndarray, int]:
     """Roots of 1 - G(s) = 0 by vectorised Newton, from ``start`` (default s = i omega_c).
 
     ``G_near(s, idx)`` evaluates the loop for points belonging to crossing ``idx`` (its
     continuation off the axis may be centred on that crossing).  The better of the two
-    starting points (smaller |1 - G|) is used per crossing.
+    starting points (smaller |1 - G|) is used per crossing, or ``start`` alone with
+    ``trust_start`` (e.g. the single-mode root when there is no normal coupling).
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
     ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
@@ -83,6 +96,8 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
     if omega_c.size == 0:
         return np.zeros(0, dtype=complex), 0
     z0 = 1j * omega_c
+    if start is not None and trust_start:
+        z0, start = start, None
     if start is not None:
         k = omega_c.size
         both = G_near(np.concatenate([z0, start]), np.concatenate([np.arange(k)] * 2))
