@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from .config import ConfigError, SquealConfig
-from .model import FrictionState, Kinematics, Prediction, Predictor
+from .model import Prediction, Predictor
 
 KINEMATICS_TOPIC = '/squeal/kinematics'
 FRICTION_TOPIC = '/squeal/friction'
@@ -136,10 +136,6 @@ def bag_custom_data(reader) -> Dict[str, str]:
 # ---------------------------------------------------------------------------------------
 # the node's input rules, without ROS communication
 # ---------------------------------------------------------------------------------------
-def _stamp_ns(stamp) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 @dataclass
 class PredictionRecord:
     """One prediction: bag time of the triggering input, output stamp, the prediction."""
@@ -161,7 +157,8 @@ class Rejection:
 
 
 class NodeEmulation:
-    """The input handling of :class:`~squeal_ros.ros.predictor_node.SquealPredictorNode`.
+    """The input handling of :class:`~squeal_ros.ros.predictor_node.SquealPredictorNode`,
+    through the same :class:`~squeal_ros.ros.inputs.InputState` rules.
 
     ``feed(kind, msg, now_ns)`` with ``kind`` in ('kinematics', 'friction'), a
     ``sensor_msgs.msg.JointState`` and the node clock (bag time under ``use_sim_time``)
@@ -170,70 +167,28 @@ class NodeEmulation:
 
     def __init__(self, config: SquealConfig, input_timeout: float = 1.0,
                  friction_timeout: float = 10.0, predictor: Optional[Predictor] = None):
-        from .ros import conversions as conv
-        self.conv = conv
+        from .ros.inputs import InputState
         self.predictor = Predictor(config) if predictor is None else predictor
         self.config = self.predictor.config
-        self.input_timeout = float(input_timeout)
-        self.friction_timeout = float(friction_timeout)
-        self._kin: Optional[Tuple[Dict[str, float], int, int]] = None  # values, stamp, rx
-        self._fr: Optional[Tuple[Dict[str, float], int, int]] = None
-
-    def _kinematics(self) -> Kinematics:
-        base = Kinematics.from_config(self.config.kinematics)
-        return base if self._kin is None else _replace(base, self._kin[0])
-
-    def _friction(self, now_ns: int) -> FrictionState:
-        base = FrictionState.from_config(self.config.friction)
-        lim = self.friction_timeout
-        if self._fr is None or (lim > 0 and (now_ns - self._fr[2]) * 1e-9 > lim):
-            return base
-        return _replace(base, self._fr[0])
+        self.state = InputState(input_timeout, friction_timeout)
 
     def feed(self, kind: str, msg, now_ns: int):
         """Process one input message like the node's tick does; see the class docstring."""
-        conv, cfg, pred = self.conv, self.config, self.predictor
+        cfg, pred, state = self.config, self.predictor, self.state
         topic = 'squeal/' + kind
         try:
-            if kind == 'kinematics':
-                value, measured = conv.kinematics_from_joint_state(
-                    msg, Kinematics.from_config(cfg.kinematics), topic)
-                pred.check_inputs(value, self._friction(now_ns))
-            elif kind == 'friction':
-                value, measured = conv.friction_from_joint_state(
-                    msg, FrictionState.from_config(cfg.friction), topic)
-                pred.check_inputs(self._kinematics(), value)
-            else:
-                raise ValueError(kind)
-            stamp_ns = _stamp_ns(msg.header.stamp)
-            if stamp_ns and now_ns and self.input_timeout > 0:
-                age = (now_ns - stamp_ns) * 1e-9
-                if age > self.input_timeout:
-                    raise conv.InputError(f'{topic}.header.stamp', round(age, 6),
-                                          f'stale: message is {age:.3g} s old '
-                                          f'(inputs.timeout = {self.input_timeout:g} s)')
+            state.accept(topic, state.parse(topic, msg, pred, now_ns))
         except ConfigError as exc:
             return Rejection(now_ns, topic, f'{exc.name} = {exc.value!r}: {exc.reason}')
-        entry = ({f: getattr(value, f) for f in measured}, stamp_ns or now_ns, now_ns)
-        if kind == 'kinematics':
-            self._kin = entry
-        else:
-            self._fr = entry
-        stamps = [e[1] for e in (self._kin, self._fr) if e is not None]
         t0 = time.perf_counter()
         try:
-            p = pred.predict(self._kinematics(), self._friction(now_ns))
+            p = pred.predict(state.kinematics(cfg), state.friction(now_ns, cfg)[0])
         except ConfigError as exc:
             return Rejection(now_ns, topic, f'{exc.name} = {exc.value!r}: {exc.reason}')
         except Exception as exc:  # numerical failure: the node reports it and goes on
             return Rejection(now_ns, topic, f'prediction failed: {exc!r}')
         ms = (time.perf_counter() - t0) * 1e3
-        return PredictionRecord(now_ns, max(stamps), topic, p, ms)
-
-
-def _replace(base, values):
-    import dataclasses
-    return dataclasses.replace(base, **values)
+        return PredictionRecord(now_ns, state.output_stamp_ns(now_ns), topic, p, ms)
 
 
 # ---------------------------------------------------------------------------------------
@@ -269,7 +224,8 @@ def reference_from_joint_state(msg, t_ns: int) -> ReferenceSample:
     sq = vals['squeal']
     if sq not in (0.0, 1.0):
         raise ValueError(f'squeal must be 0 or 1, got {sq!r}')
-    stamp = _stamp_ns(msg.header.stamp) or t_ns
+    from .ros.inputs import stamp_ns
+    stamp = stamp_ns(msg.header.stamp) or t_ns
     return ReferenceSample(stamp, vals.get('window_s', math.nan), sq == 1.0,
                            vals.get('frequency_hz', math.nan), vals.get('level_db', math.nan),
                            mode)

@@ -36,8 +36,8 @@ import sys
 import threading
 import time
 from collections import deque
-from dataclasses import asdict, replace
-from typing import Any, Dict, Optional, Tuple
+from dataclasses import asdict
+from typing import Any, Dict, Optional
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -53,14 +53,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64, Float64MultiArray
 
 from ..config import ConfigError, SquealConfig
-from ..model import FrictionState, Kinematics, Prediction, Predictor
+from ..model import Prediction, Predictor
 from . import conversions as conv
 from . import process
 from .diagnostics import ERROR, OK, WARN, DiagnosticsUpdater
+from .inputs import FRICTION_TOPIC, KINEMATICS_TOPIC, InputState, stamp_ns
 from .parameters import config_from_node, declare_parameters, node_values, staged_config
 
-KINEMATICS_TOPIC = 'squeal/kinematics'
-FRICTION_TOPIC = 'squeal/friction'
 OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
@@ -72,22 +71,6 @@ INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 ALARM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def _stamp_ns(stamp) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-class _Input:
-    """The last accepted message of one input topic."""
-
-    __slots__ = ('values', 'measured', 'stamp', 'received_ns')
-
-    def __init__(self, values: Dict[str, float], stamp, received_ns: int):
-        self.values = values  # measured model fields only; the rest follows the parameters
-        self.measured = tuple(values)
-        self.stamp = stamp
-        self.received_ns = received_ns
 
 
 class SquealPredictorNode(LifecycleNode):
@@ -130,8 +113,10 @@ class SquealPredictorNode(LifecycleNode):
         with self._lock:
             self._pending: Dict[str, Optional[JointState]] = {KINEMATICS_TOPIC: None,
                                                               FRICTION_TOPIC: None}
-            self._inputs: Dict[str, Optional[_Input]] = {KINEMATICS_TOPIC: None,
-                                                         FRICTION_TOPIC: None}
+            # latest accepted inputs and the rules that accept them (shared with
+            # squeal-validate, which applies them to recorded messages)
+            self._state = InputState(self._node_params['inputs.timeout'],
+                                     self._node_params['inputs.friction_timeout'])
             self._errors: Dict[str, str] = {}
             # steady-clock receive times of the last messages, for the input rates
             self._rx_times = {KINEMATICS_TOPIC: deque(maxlen=20),
@@ -307,13 +292,16 @@ class SquealPredictorNode(LifecycleNode):
             if predictor is not None:
                 self._predictor = predictor
         self._node_params.update(change.node_values)
+        with self._lock:
+            self._state.timeout = self._node_params['inputs.timeout']
+            self._state.friction_timeout = self._node_params['inputs.friction_timeout']
         if change.model_changed:
             self.get_logger().info('parameters changed: ' + ', '.join(change.model_changed))
         if self._tick_timer is not None and change.config.solver.max_rate != old_rate:
             self._start_tick_timer()
         with self._lock:
             repredict = bool(change.model_changed and self._active
-                             and any(self._inputs.values()))
+                             and any(self._state.latest.values()))
             self._repredict = self._repredict or repredict
             waiting = any(m is not None for m in self._pending.values())
         if repredict or waiting:  # a new rate timer starts idle: re-arm it for waiting work
@@ -333,42 +321,6 @@ class SquealPredictorNode(LifecycleNode):
                 self._rx_times[topic].append(time.monotonic())
             self._schedule_tick()
         return callback
-
-    def _parse(self, topic: str, msg: JointState, predictor: Predictor, now_ns: int):
-        """Validated :class:`_Input` from one message (InputError / ConfigError otherwise)."""
-        cfg = predictor.config
-        if topic == KINEMATICS_TOPIC:
-            value, measured = conv.kinematics_from_joint_state(
-                msg, Kinematics.from_config(cfg.kinematics), topic)
-            predictor.check_inputs(value, self._friction_in_use(now_ns, cfg)[0])
-        else:
-            value, measured = conv.friction_from_joint_state(
-                msg, FrictionState.from_config(cfg.friction), topic)
-            predictor.check_inputs(self._kinematics_in_use(cfg), value)
-        stamp_ns = _stamp_ns(msg.header.stamp)
-        timeout = self._node_params['inputs.timeout']
-        if stamp_ns and now_ns and timeout > 0:
-            age = (now_ns - stamp_ns) * 1e-9
-            if age > timeout:
-                raise conv.InputError(f'{topic}.header.stamp', round(age, 6),
-                                      f'stale: message is {age:.3g} s old '
-                                      f'(inputs.timeout = {timeout:g} s)')
-        stamp = msg.header.stamp if stamp_ns else Time(nanoseconds=now_ns).to_msg()
-        return _Input({f: getattr(value, f) for f in measured}, stamp, now_ns)
-
-    def _kinematics_in_use(self, cfg: SquealConfig) -> Kinematics:
-        """Measured kinematics over the current ``kinematics.*`` parameters."""
-        kin = self._inputs[KINEMATICS_TOPIC]
-        base = Kinematics.from_config(cfg.kinematics)
-        return base if kin is None else replace(base, **kin.values)
-
-    def _friction_in_use(self, now_ns: int, cfg: SquealConfig) -> Tuple[FrictionState, bool]:
-        """(friction state, measured?) -- the parameters once the estimate is too old."""
-        fr = self._inputs[FRICTION_TOPIC]
-        limit = self._node_params['inputs.friction_timeout']
-        if fr is None or (limit > 0 and (now_ns - fr.received_ns) * 1e-9 > limit):
-            return FrictionState.from_config(cfg.friction), False
-        return replace(FrictionState.from_config(cfg.friction), **fr.values), True
 
     # ------------------------------------------------------------------ prediction
     def _tick(self) -> None:
@@ -408,12 +360,13 @@ class SquealPredictorNode(LifecycleNode):
             if msg is None:
                 continue
             try:
-                inp = self._parse(topic, msg, predictor, now_ns)
+                with self._lock:
+                    inp = self._state.parse(topic, msg, predictor, now_ns)
             except ConfigError as exc:
                 self._reject(topic, exc)
                 continue
             with self._lock:
-                self._inputs[topic] = inp
+                self._state.accept(topic, inp)
                 self._errors.pop(topic, None)
                 self.counts['accepted'] += 1
             accepted = True
@@ -440,12 +393,9 @@ class SquealPredictorNode(LifecycleNode):
     def _predict(self, predictor: Predictor, now_ns: int) -> None:
         cfg = predictor.config
         with self._lock:
-            kin_in = self._inputs[KINEMATICS_TOPIC]
-            fr_in = self._inputs[FRICTION_TOPIC]
-            kin = self._kinematics_in_use(cfg)
-            fr, _ = self._friction_in_use(now_ns, cfg)
-            stamps = [i.stamp for i in (kin_in, fr_in) if i is not None]
-        stamp = max(stamps, key=_stamp_ns) if stamps else Time(nanoseconds=now_ns).to_msg()
+            kin = self._state.kinematics(cfg)
+            fr, _ = self._state.friction(now_ns, cfg)
+            stamp = Time(nanoseconds=self._state.output_stamp_ns(now_ns)).to_msg()
         t0 = time.perf_counter()
         try:
             with self._model_lock:
@@ -502,7 +452,7 @@ class SquealPredictorNode(LifecycleNode):
                 'max_growth_rate_per_s': float(max(growth)) if growth else math.nan,
                 'max_amplitude_m_s': float(pred.max_amplitude_m_s)}
         if stamp is not None:
-            vals['input_stamp'] = _stamp_ns(stamp) * 1e-9
+            vals['input_stamp'] = stamp_ns(stamp) * 1e-9
         for k, v in asdict(pred.kinematics).items():
             vals['kinematics.' + k] = float(v)
         vals['friction.law'] = pred.friction.law
@@ -524,7 +474,7 @@ class SquealPredictorNode(LifecycleNode):
     def _update_input_diagnostics(self, now_ns: int, publish: bool = True) -> bool:
         cfg = self._cfg
         with self._lock:
-            kin, fr = self._inputs[KINEMATICS_TOPIC], self._inputs[FRICTION_TOPIC]
+            kin, fr = self._state.latest[KINEMATICS_TOPIC], self._state.latest[FRICTION_TOPIC]
             errors = dict(self._errors)
             if not self._activated_ns and now_ns:
                 # with use_sim_time the clock reads 0 at activation: start the friction
@@ -540,7 +490,8 @@ class SquealPredictorNode(LifecycleNode):
         defaults = []
         measured_k = set(kin.measured) if kin else set()
         defaults += [f'kinematics.{n}' for n in conv.KINEMATICS_NAMES if n not in measured_k]
-        _, fr_measured = self._friction_in_use(now_ns, cfg)
+        with self._lock:
+            _, fr_measured = self._state.friction(now_ns, cfg)
         measured_f = set(fr.measured) if (fr and fr_measured) else set()
         defaults += [f'friction.{f}' for f in conv.FRICTION_NAMES.values()
                      if f not in measured_f]

@@ -47,7 +47,7 @@ import math
 import sys
 import threading
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
