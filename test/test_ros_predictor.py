@@ -51,7 +51,8 @@ class Harness:
     """The node under test plus a probe node, spun by one executor in the test thread."""
 
     def __init__(self, context, overrides=(), params_file=True, **node_kwargs):
-        cli = ['--ros-args', '--params-file', BENCHMARK] if params_file else None
+        path = BENCHMARK if params_file is True else params_file
+        cli = ['--ros-args', '--params-file', path] if params_file else None
         self.node = SquealPredictorNode(context=context, cli_args=cli,
                                         parameter_overrides=list(overrides), **node_kwargs)
         self.probe = rclpy.create_node('probe', context=context)
@@ -471,6 +472,24 @@ def test_sim_time_stamps(ctx):
         assert h.spin_until(lambda: h.status('inputs') is not None and
                             'stale' in h.status('inputs').message)
         assert len(h.freqs) == n
+    finally:
+        h.close()
+
+
+def test_params_file_values_are_loaded(ctx, tmp_path):
+    # config/benchmark.yaml equals the defaults, so it cannot show that a file is read:
+    # a file with non-default values must change the model the node builds
+    path = tmp_path / 'params.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    track:\n      model: rigid\n'
+                    '    friction:\n      law: constant\n    kinematics:\n'
+                    '      curve_radius: 40.0\n')
+    h = Harness(ctx, params_file=str(path))
+    try:
+        h.wait_matched()
+        assert h.node.config.track.model == 'rigid'
+        assert h.node.config.kinematics.curve_radius == 40.0
+        h.predict()
+        assert list(h.freqs[-1].data) == []  # constant friction, rigid track: stable
     finally:
         h.close()
 

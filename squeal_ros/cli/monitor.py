@@ -44,11 +44,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--timeout', type=float, default=0.0, metavar='S',
                     help='exit after S s (wall) without messages, once one arrived (0: never)')
     args = ap.parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
+    from ..ros import process
+    handlers = process.init(argv)
     node = rclpy.create_node('squeal_monitor')
     qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
     state = {'level': math.nan, 'last': None, 'last_t': -math.inf, 'lines': 0,
-             'rx': None}
+             'rx': None, 't0': None}
 
     def on_level(msg):
         state['level'] = float(msg.data)
@@ -56,10 +57,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     def on_modes(msg):
         state['rx'] = time.monotonic()
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if state['t0'] is None:
+            state['t0'] = t  # times are printed relative to the first prediction
         key = tuple(zip(msg.name, (round(f) for f in msg.position)))
         if key != state['last'] or t - state['last_t'] >= args.every or t < state['last_t']:
-            print(format_line(t, list(msg.name), list(msg.position), state['level']),
-                  flush=True)
+            print(format_line(t - state['t0'], list(msg.name), list(msg.position),
+                              state['level']), flush=True)
             state.update(last=key, last_t=t, lines=state['lines'] + 1)
 
     node.create_subscription(Float64, 'squeal/sound_power_level', on_level, qos)
@@ -76,9 +79,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+        process.shutdown(ex, [node], handlers)
     return 0
 
 

@@ -34,7 +34,7 @@ Parameters:
   ``autostart`` (bool, true).
 
 Errors (missing path, unreadable or truncated bag, missing topics, unknown message types,
-invalid parameters) are raised as :class:`~squeal_ros.validation.BagError` /
+invalid parameters) are raised as :class:`~squeal_ros.bag.BagError` /
 ``ValueError`` from the constructor, or reported by :attr:`SquealReplayNode.error` when
 found during playback; ``squeal-replay`` then prints one line naming the problem and exits
 with status 1.  The bag is never modified.
@@ -59,7 +59,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from ..validation import BagError, bag_topics, iter_bag, normalize_topic, open_bag
+from ..bag import BagError, bag_topics, iter_bag, normalize_topic, open_bag
 from . import process
 
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
@@ -107,6 +107,10 @@ _POLICIES = {
     'history': lambda v: HistoryPolicy[v.upper()],
     'depth': lambda v: int(v),
 }
+# policies of the ros2 bag override format that do not change delivery here (accepted and
+# left at their defaults, with a warning)
+_IGNORED_POLICIES = ('deadline', 'lifespan', 'liveliness', 'liveliness_lease_duration',
+                     'avoid_ros_namespace_conventions')
 
 
 def apply_qos_override(qos: QoSProfile, policies: Dict[str, Any], topic: str) -> QoSProfile:
@@ -114,6 +118,8 @@ def apply_qos_override(qos: QoSProfile, policies: Dict[str, Any], topic: str) ->
     out = QoSProfile(history=qos.history, depth=qos.depth, reliability=qos.reliability,
                      durability=qos.durability)
     for key, value in policies.items():
+        if str(key) in _IGNORED_POLICIES:
+            continue
         conv = _POLICIES.get(str(key))
         if conv is None:
             raise ValueError(f'QoS override for {topic}: unknown policy {key!r} (use '
@@ -189,7 +195,8 @@ class SquealReplayNode(Node):
     # ------------------------------------------------------------------ parameters
     def _declare(self) -> None:
         def d(text, lo=None, hi=None):
-            desc = ParameterDescriptor(description=text)
+            # read at start-up only: refuse live sets rather than ignore them silently
+            desc = ParameterDescriptor(description=text, read_only=True)
             if lo is not None:
                 desc.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi,
                                                                 step=0.0)]
