@@ -201,3 +201,17 @@ def test_rail_roll_coupling():
     plain = ContinuousTrack(SquealConfig().rail, SquealConfig().track)
     assert np.all(plain.cross_mobility(W) == 0)
     assert np.allclose(plain.mobility(W)[1], tr.mobility(W)[1] - 0.02 ** 2 * y_th)
+
+
+def test_discrete_table_resolves_the_pinned_pinned_peak():
+    from squeal_ros.model.track import _sections, discrete_receptance
+    rail, track = RailConfig(), TrackConfig(model='discrete', load_position=0.5)
+    tab = DiscreteTrack(rail, track, 20.0, 6500.0)
+    _, vert = _sections(rail)
+    f = np.linspace(600.0, 760.0, 33)
+    w = 2 * math.pi * f
+    exact = 1j * w * discrete_receptance(w, vert, track.pad_vertical_stiffness *
+                                         (1 + 1j * track.pad_loss_factor),
+                                         track.support_spacing, 0.5, track.discrete_supports)
+    got = tab.mobility(w)[1]
+    assert np.max(np.abs(got - exact) / np.abs(exact)) < 0.01

@@ -30,9 +30,11 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     """N_DF(V) = F1(V)/V [N s/m] of the lateral creep force for slip amplitudes ``V``.
 
     F1 = (1/pi) int_0^2pi F(v0 + V cos th) cos th dth = (2/pi) int_0^pi ..., integrated by
-    Gauss-Legendre on the smooth pieces between the reversal angle (v = 0) and the angles
-    where the SHE law leaves its creep range (|v| = v_sat), so the quadrature is exact to
-    rounding for the piecewise-smooth integrand (physics.md 10.2).
+    Gauss-Legendre (16 nodes) on the pieces between the reversal angle (v = 0) and the
+    angles where the SHE law leaves its creep range, |v| = v_sat = 3 mu(0) N V / K
+    (physics.md 10.2).  The true saturation slip uses mu(v) and, with longitudinal
+    creepage, lies elsewhere; the integrand is C1 there, so the error stays tiny (below
+    1e-5 of c for the benchmark) rather than zero.
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
     v_sat = _saturation_slip(law, normal_load)

@@ -43,7 +43,9 @@ contact velocity is a state of mass-bearing modes and the fitted rail mobility h
 feed-through).  Cost of the approximation, measured with the frequency-domain model
 (``contact.tangential_stiffness_factor`` 1 -> 100, benchmark, rigid track): limit-cycle
 slip amplitudes change by < 1e-6 relative, crossing frequencies by < 0.01 Hz, linear growth
-rates by < 1.2 %.  The series spring only carries the (small) dynamic creep force, whose
+rates by < 1.2 %; the spring does move the growth-phase root frequency (0L4 on rigid
+track: root 3144.9 Hz vs crossing 3139 Hz with it), which the time domain therefore does
+not show.  The series spring only carries the (small) dynamic creep force, whose
 deflection rate w F1/k_t ~ 4e-4 m/s is 0.2 % of the slip amplitude.  The normal Hertz
 spring is kept (it is between masses and well posed).
 

@@ -206,14 +206,24 @@ class DiscreteTrack:
     """Timoshenko rail on discrete pads at the support spacing (slab track).
 
     The linear solve per frequency is done once on a log-spaced table and interpolated by
-    cubic splines of the real and imaginary parts (the pad loss factor keeps the response
-    smooth on the table spacing).
+    cubic splines of the real and imaginary parts.  Around the pinned-pinned resonances,
+    which only the rail's own loss factor damps (the supports sit at its nodes), the table
+    is refined: 400 extra points over 0.5-1.2 x the Euler-Bernoulli estimate
+    f_pp = (pi / (2 d^2)) sqrt(EI / m) of each direction (shear lowers the true value).
     """
 
     def __init__(self, rail, track, f_min: float, f_max: float, n_table: int = 1200):
         lat, vert = _sections(rail)
         eta = 1.0 + 1j * track.pad_loss_factor
-        w = 2 * math.pi * np.geomspace(max(f_min * 0.5, 1.0), f_max * 1.05, n_table)
+        lo, hi = max(f_min * 0.5, 1.0), f_max * 1.05
+        parts = [np.geomspace(lo, hi, n_table)]
+        for sec in (lat, vert):
+            f_pp = math.pi / (2 * track.support_spacing ** 2) * math.sqrt(
+                (sec.youngs_modulus.real * sec.second_moment) / sec.mass_per_length)
+            a, b = max(lo, 0.5 * f_pp), min(hi, 1.2 * f_pp)
+            if b > a:
+                parts.append(np.linspace(a, b, max(n_table // 3, 20)))
+        w = 2 * math.pi * np.unique(np.concatenate(parts))
         self._w = w
         yl = 1j * w * discrete_receptance(w, lat, track.pad_lateral_stiffness * eta,
                                           track.support_spacing, track.load_position,
