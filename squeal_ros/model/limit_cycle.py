@@ -38,12 +38,12 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
     v_sat = _saturation_slip(law, normal_load)
-
-    def angle(v):
-        return np.arccos(np.clip((v - v0) / V, -1.0, 1.0))
-
-    edges = np.stack([np.zeros_like(V), angle(v_sat), angle(0.0), angle(-v_sat),
-                      np.full_like(V, math.pi)], axis=1)  # (m, 5), non-decreasing
+    # angles where v0 + V cos(th) = +v_sat, 0, -v_sat (clipped to [0, pi])
+    c = (np.array([v_sat, 0.0, -v_sat]) - v0) / V[:, None]
+    edges = np.empty((V.size, 5))  # (m, 5), non-decreasing
+    edges[:, 0] = 0.0
+    edges[:, 1:4] = np.arccos(np.minimum(np.maximum(c, -1.0), 1.0))
+    edges[:, 4] = math.pi
     lo, hi = edges[:, :-1, None], edges[:, 1:, None]
     half = 0.5 * (hi - lo)
     th = 0.5 * (hi + lo) + half * _GL_X  # (m, 4, n)
@@ -86,7 +86,7 @@ def _falling_brackets(V: np.ndarray, N: np.ndarray, target: np.ndarray):
 
 
 def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
-                     target: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
+                     target: np.ndarray, rtol: float = 1e-5) -> np.ndarray:
     """Slip amplitudes V [m/s] with N_DF(V) = target, on the falling (stable) branch.
 
     NaN where no such amplitude exists (target above the maximum of N_DF: no limit cycle

@@ -85,6 +85,11 @@ class _ContactState:
     A: np.ndarray  # Ytt_c on the grid
     B0: np.ndarray  # Ynt/Ynn on the grid
     coupled: bool  # any tangential-normal cross mobility (wheel or rotated rail)
+    # without coupling G = c Ytt: its real-axis crossings are the zeros of Im Ytt, whatever
+    # the friction and the speed; cached here (downward zeros with Re Ytt, upward Re Ytt)
+    zeros_down: Optional[np.ndarray] = None
+    re_down: Optional[np.ndarray] = None
+    re_up: Optional[np.ndarray] = None
 
 
 class Predictor:
@@ -214,11 +219,23 @@ class Predictor:
                 order = np.argsort(omega)
                 omega = omega[order]
                 A, B0 = np.concatenate([A, A2])[order], np.concatenate([B0, B2])[order]
-        st = _ContactState(hz, kal, cp, phi_y, phi_z, omega, A, B0, coupled)
+        zeros = (None, None, None) if coupled else self._tangential_zeros(omega, A, cp)
+        st = _ContactState(hz, kal, cp, phi_y, phi_z, omega, A, B0, coupled, *zeros)
         self._contacts[key] = st
         if len(self._contacts) > 16:
             self._contacts.popitem(last=False)
         return st
+
+    def _tangential_zeros(self, omega: np.ndarray, Ytt: np.ndarray, cp: ContactPoint):
+        """Zeros of Im Ytt(i w) on the grid, refined (downward ones) by the same crossing
+        search as the loop (with c = 1 and a unit threshold that keeps all of them)."""
+        wd, re_d, _ = find_crossings(omega, Ytt, lambda s: self.system.tangential(s, cp),
+                                     min_real=-np.inf)
+        im = Ytt.imag
+        up = np.flatnonzero((im[:-1] < 0) & (im[1:] >= 0))
+        t = im[up] / (im[up] - im[up + 1])
+        re_up = Ytt.real[up] + t * (Ytt.real[up + 1] - Ytt.real[up])
+        return wd, re_d, re_up
 
     def _constrained_band(self, cp: ContactPoint) -> np.ndarray:
         """Extra grid points [rad/s] around the zeros of Y_nn not resolved by the grid.
@@ -277,7 +294,6 @@ class Predictor:
         kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
         cfg = self.config
         kB = lin.s0 * lin.mu_N
-        G = lin.c * st.A + kB * st.B0
         cp = st.point
 
         def loop_parts(s):
@@ -290,7 +306,14 @@ class Predictor:
             A, B0 = loop_terms(*self.system.total(s, cp, rail=rail))
             return lin.c * A + kB * B0
 
-        wc, reg, n_up = find_crossings(st.omega, G, G_at)
+        if st.coupled:
+            wc, reg, n_up = find_crossings(st.omega, lin.c * st.A + kB * st.B0, G_at)
+        elif lin.c > 0.0:  # G = c Ytt: the cached zeros of Im Ytt, where c Re Ytt > 1
+            keep = lin.c * st.re_down > 1.0
+            wc, reg = st.zeros_down[keep], lin.c * st.re_down[keep]
+            n_up = int(np.count_nonzero(lin.c * st.re_up > 1.0))
+        else:  # positive damping and no coupling: Re G = c Re Ytt <= 0, stable
+            wc, reg, n_up = np.zeros(0), np.zeros(0), 0
         imode = attribute_modes(self.system.modal(1j * wc), cp.phi_t, cp.phi_n)
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode],
                                   cp.phi_t[imode], lin.c)
@@ -353,7 +376,8 @@ class Predictor:
             return ()
         w_lc = self._balance_frequencies(st, kB, wc, loop_parts)
         s_lc = 1j * w_lc
-        tt, tn, nn = self.system.total(s_lc, st.point)
+        H = self.system.modal(s_lc)  # (modes, k)
+        tt, tn, nn = self.system.total(s_lc, st.point, H)
         A, B0 = loop_terms(tt, tn, nn)
         n_star = ((1.0 - kB * B0) / A).real
         V = solve_amplitudes(creep, lin.v_x, lin.v0, kin.normal_load, n_star)
@@ -361,7 +385,6 @@ class Predictor:
         # F_n = -(Ynt/Ynn) F_t (permanent contact)
         Ft = V / A
         Fn = -(tn / nn) * Ft
-        H = self.system.modal(s_lc)  # (modes, k)
         q = H * (st.point.phi_t[:, None] * Ft + st.point.phi_n[:, None] * Fn)  # modal vel.
         v_t = st.point.phi_t @ q
         v_n = st.point.phi_n @ q
@@ -375,30 +398,28 @@ class Predictor:
                                         rad.air_density, rad.speed_of_sound), axis=0)
         lw = power_level_db(power)
         lwa = lw + a_weighting_db(f_lc)
+        # one array per field (NaN where no limit cycle exists), then plain floats
+        ok = np.isfinite(V)
+        nan = np.nan
+
+        def masked(x):
+            return np.where(ok, x, nan).tolist()
+
+        cols = dict(
+            frequency_hz=(wc / TWO_PI).tolist(), root_frequency_hz=(roots.imag / TWO_PI).tolist(),
+            growth_rate_per_s=roots.real.tolist(), limit_cycle_frequency_hz=f_lc.tolist(),
+            loop_gain=np.asarray(reg, dtype=float).tolist(), slip_amplitude_m_s=V.tolist(),
+            amplitude_m_s=masked(np.abs(v_t)), amplitude_pp_m_s=masked(2 * np.abs(v_t)),
+            normal_amplitude_m_s=masked(np.abs(v_n)), tangential_force_n=masked(np.abs(Ft)),
+            normal_force_n=masked(np.abs(Fn)), sound_power_w=masked(power),
+            sound_power_level_db=masked(lw), sound_power_level_dba=masked(lwa),
+            radiation_efficiency=masked(sigma[imode, np.arange(wc.size)]))
         out = []
-        order = np.argsort(wc)
-        for k in order:
+        for k in np.argsort(wc).tolist():
             r = int(imode[k])
-            ok = bool(np.isfinite(V[k]))
-            nan = math.nan
-            out.append(Instability(
-                mode=self.modes.labels[r], family=self.modes.family[r],
-                nodal_diameters=int(self.modes.nodal_diameters[r]),
-                frequency_hz=float(wc[k] / TWO_PI),
-                root_frequency_hz=float(roots[k].imag / TWO_PI),
-                growth_rate_per_s=float(roots[k].real),
-                limit_cycle_frequency_hz=float(f_lc[k]),
-                loop_gain=float(reg[k]),
-                slip_amplitude_m_s=float(V[k]),
-                amplitude_m_s=float(abs(v_t[k])) if ok else nan,
-                amplitude_pp_m_s=float(2 * abs(v_t[k])) if ok else nan,
-                normal_amplitude_m_s=float(abs(v_n[k])) if ok else nan,
-                tangential_force_n=float(abs(Ft[k])) if ok else nan,
-                normal_force_n=float(abs(Fn[k])) if ok else nan,
-                sound_power_w=float(power[k]) if ok else nan,
-                sound_power_level_db=float(lw[k]) if ok else nan,
-                sound_power_level_dba=float(lwa[k]) if ok else nan,
-                radiation_efficiency=float(sigma[r, k]) if ok else nan))
+            out.append(Instability(mode=self.modes.labels[r], family=self.modes.family[r],
+                                   nodal_diameters=int(self.modes.nodal_diameters[r]),
+                                   **{name: col[k] for name, col in cols.items()}))
         return tuple(out)
 
     # -- curves for plotting --------------------------------------------------------------

@@ -27,26 +27,22 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
     xtol = np.broadcast_to(np.asarray(xtol, dtype=float), a.shape)
     done = (fa == 0) | (fb == 0) | (np.abs(b - a) <= xtol)
     x = np.where(fa == 0, a, b)
+    idx = np.flatnonzero(~done)
     for _ in range(max_iter):
-        act = ~done
-        if not act.any():
+        if idx.size == 0:
             break
-        ai, bi, fai, fbi = a[act], b[act], fa[act], fb[act]
-        denom = fbi - fai
-        xi = np.where(denom != 0, bi - fbi * (bi - ai) / np.where(denom != 0, denom, 1.0),
-                      0.5 * (ai + bi))
-        lo, hi = np.minimum(ai, bi), np.maximum(ai, bi)
-        xi = np.clip(xi, lo, hi)
-        idx = np.flatnonzero(act)
+        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
+        # regula falsi point (fa, fb have opposite signs, so fb - fa != 0), kept inside
+        xi = bi - fbi * (bi - ai) / (fbi - fai)
+        xi = np.minimum(np.maximum(xi, np.minimum(ai, bi)), np.maximum(ai, bi))
         fx = f(xi, idx)
-        same = np.sign(fx) == np.sign(fbi)
+        same = (fx > 0) == (fbi > 0)
         # sign change between b and x: old b becomes a; otherwise a is kept and its
         # function value halved (Illinois), which prevents one-sided convergence
-        a[idx] = np.where(same, ai, bi)
+        a[idx] = new_a = np.where(same, ai, bi)
         fa[idx] = np.where(same, 0.5 * fai, fbi)
-        b[idx], fb[idx] = xi, fx
-        x[idx] = xi
-        done[idx] = (fx == 0) | (np.abs(b[idx] - a[idx]) <= xtol[idx])
+        b[idx], fb[idx], x[idx] = xi, fx, xi
+        idx = idx[(fx != 0) & (np.abs(xi - new_a) > xtol[idx])]
     return x
 
 
@@ -61,22 +57,23 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
     """
     z = np.array(z0, dtype=complex)
     conv = np.zeros(z.shape, dtype=bool)
+    idx = np.arange(z.size)
     for _ in range(max_iter):
-        act = ~conv
-        if not act.any():
+        if idx.size == 0:
             break
-        zi = z[act]
-        idx = np.flatnonzero(act)
-        h = step * np.maximum(np.abs(zi), 1.0)
-        both = f(np.concatenate([zi, zi + h, zi - h]), np.concatenate([idx, idx, idx]))
+        zi = z[idx]
+        scale = np.maximum(np.abs(zi), 1.0)
+        h = step * scale
         n = zi.size
-        f0, fp, fm = both[:n], both[n:2 * n], both[2 * n:]
-        d = (fp - fm) / (2 * h)
-        dz = np.where(d != 0, f0 / np.where(d != 0, d, 1.0), 0.0)
+        both = f(np.concatenate([zi, zi + h, zi - h]), np.tile(idx, 3))
+        d = (both[n:2 * n] - both[2 * n:]) / (2 * h)
+        dz = both[:n] / np.where(d != 0, d, np.inf)  # zero derivative: no step
         # damp very long steps (keeps the iterate in the basin of the starting crossing)
-        lim = 0.2 * np.maximum(np.abs(zi), 1.0)
-        big = np.abs(dz) > lim
-        dz = np.where(big, dz * lim / np.where(big, np.abs(dz), 1.0), dz)
-        z[act] = zi - dz
-        conv[act] = np.abs(dz) <= rtol * np.maximum(np.abs(zi), 1.0)
+        adz = np.abs(dz)
+        lim = 0.2 * scale
+        dz = np.where(adz > lim, dz * (lim / np.maximum(adz, 1e-300)), dz)
+        z[idx] = zi - dz
+        ok = adz <= rtol * scale
+        conv[idx[ok]] = True
+        idx = idx[~ok]
     return z, conv

@@ -41,8 +41,9 @@ class NyquistResult:
 
 
 def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray], np.ndarray],
-                   xtol_hz: float = 1e-3) -> tuple[np.ndarray, np.ndarray, int]:
-    """Downward real-axis crossings of the Nyquist locus at Re G > 1.
+                   xtol_hz: float = 1e-3, min_real: float = 1.0
+                   ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Downward real-axis crossings of the Nyquist locus at Re G > ``min_real`` (1).
 
     Sign changes of Im G on the grid are refined by a bracketed root finder on the exact
     Im G(i w) (tolerance ``xtol_hz``); returns (omega_c, Re G(omega_c), n_upward).
@@ -55,11 +56,11 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
         t = im[idx] / (im[idx] - im[idx + 1])
         return G.real[idx] + t * (G.real[idx + 1] - G.real[idx])
 
-    n_up = int(np.count_nonzero(re_at_zero(up) > 1.0)) if up.size else 0
+    n_up = int(np.count_nonzero(re_at_zero(up) > min_real)) if up.size else 0
     if down.size == 0:
         return np.zeros(0), np.zeros(0), n_up
     # generous pre-selection on the interpolated real part, exact check after refinement
-    down = down[re_at_zero(down) > 0.5]
+    down = down[re_at_zero(down) > 0.5 * min_real]
     if down.size == 0:
         return np.zeros(0), np.zeros(0), n_up
     re = np.full(down.size, np.nan)  # Re G at each bracket's latest abscissa
@@ -76,7 +77,7 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
     todo = np.isnan(re)
     if todo.any():
         re[todo] = G_at(1j * wc[todo]).real
-    keep = re > 1.0
+    keep = re > min_real
     return wc[keep], re[keep], n_up
 
 
