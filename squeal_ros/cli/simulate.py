@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument('--perturbation', type=float, default=1e-3, metavar='M_S',
                     help='initial tangential wheel velocity at the contact [m/s] '
                          '(default 1e-3)')
-    ap.add_argument('--rtol', type=float, default=1e-5, help='relative tolerance (1e-5)')
+    ap.add_argument('--rtol', type=float, default=1e-6, help='relative tolerance (1e-6)')
     ap.add_argument('--transient', type=_window, default=None, metavar='T0,T1',
                     help='transient spectrum window [s] (default: first third)')
     ap.add_argument('--stationary', type=_window, default=None, metavar='T0,T1',

@@ -61,8 +61,7 @@ which are needed anyway for accuracy at 3 kHz (20+ steps per period) and to foll
 sharp force reversal; an implicit method (Radau/BDF) would need the Jacobian of a
 non-smooth force and would not take longer steps at this accuracy.  We use
 ``scipy.integrate.solve_ivp(method='RK45')`` (Dormand-Prince 5(4), adaptive, dense output)
-with rtol 1e-5 (1e-6 gives the same stationary components to 4 digits) and per-component
-absolute tolerances scaled to the expected amplitudes.
+with rtol 1e-6 and per-component absolute tolerances scaled to the expected amplitudes.
 The energy terms (work of the creep force on the relative motion, modal dissipation, power
 into the rail) are integrated as extra states so the energy balance is exact to the
 integration tolerance rather than to the output sampling.
@@ -488,7 +487,7 @@ class TimeDomainModel:
         return y
 
     def simulate(self, duration: float = 0.75, sample_rate: float = 32768.0,
-                 perturbation: float = 1e-3, rtol: float = 1e-5, method: str = 'RK45',
+                 perturbation: float = 1e-3, rtol: float = 1e-6, method: str = 'RK45',
                  max_step: Optional[float] = None) -> SimulationResult:
         """Integrate from the perturbed steady state over ``duration`` [s]."""
         if duration <= 0:
