@@ -22,3 +22,29 @@ def modes_file(tmp_path):
         p.write_text(yaml.safe_dump(doc))
         return str(p)
     return make
+
+
+@pytest.fixture
+def ctx():
+    """A private rclpy Context per test (in-process discovery is OFF)."""
+    import rclpy
+    from rclpy.context import Context
+    context = Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture
+def stop_cleanly():
+    """Send SIGINT to a node subprocess; assert exit code 0 and no traceback."""
+    import signal
+
+    def stop(proc, timeout=15.0):
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=timeout)
+        assert proc.returncode == 0, err
+        assert 'Traceback' not in err, err
+        assert 'Traceback' not in out, out
+        return out, err
+    return stop

@@ -11,7 +11,6 @@ on its parameter services, then exit 0 on SIGINT.
 import os
 import shlex
 import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -112,7 +111,7 @@ def test_install_tree(workspace):
     assert module.startswith(os.path.realpath(inst) + os.sep), module
 
 
-def test_installed_node_over_dds(workspace, monkeypatch):
+def test_installed_node_over_dds(workspace, monkeypatch, stop_cleanly):
     inst = os.path.join(workspace, 'install', PKG)
     exe = os.path.join(inst, 'lib', PKG, 'squeal-predictor')
     params = os.path.join(inst, 'share', PKG, 'config', 'benchmark.yaml')
@@ -179,11 +178,7 @@ def test_installed_node_over_dds(workspace, monkeypatch):
         finally:
             rclpy.try_shutdown(context=ctx)
 
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=15)
-        assert proc.returncode == 0, err
-        assert 'Traceback' not in err, err
-        assert 'Traceback' not in out, out
+        stop_cleanly(proc)
     finally:
         if proc.poll() is None:
             proc.kill()

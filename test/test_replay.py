@@ -85,14 +85,6 @@ def timing_bag(path, n=6, dt=0.1, storage=StoragePlugin.MCAP):
     return write_bag(path, msgs, storage)
 
 
-@pytest.fixture
-def ctx():
-    context = Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
-
-
 class Probe:
     """Replay node + probe node in one executor spun by the test thread."""
 

@@ -1,7 +1,6 @@
 """Cross-process test: ``squeal-predictor`` as a subprocess, talking over DDS (localhost)."""
 
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -48,7 +47,7 @@ def predictor_process():
         proc.communicate()
 
 
-def test_process_over_dds(predictor_process, monkeypatch):
+def test_process_over_dds(predictor_process, monkeypatch, stop_cleanly):
     proc = predictor_process
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     ctx = Context()
@@ -99,8 +98,4 @@ def test_process_over_dds(predictor_process, monkeypatch):
     finally:
         rclpy.try_shutdown(context=ctx)
 
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=15)
-    assert proc.returncode == 0, err
-    assert 'Traceback' not in err, err
-    assert 'Traceback' not in out, out
+    stop_cleanly(proc)
