@@ -23,15 +23,14 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
-from rclpy.time import Time  # noqa: E402
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  # noqa: E402
-                                QosReliability, QosTime)
+from rosbags.interfaces import QosReliability  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
+from bag_helpers import STORE, T0, qos, stamp, write_bag  # noqa: E402
 from squeal_ros import validation as val  # noqa: E402
 from squeal_ros.config import load_config  # noqa: E402
 from squeal_ros.model import FrictionState, Kinematics  # noqa: E402
@@ -43,32 +42,6 @@ from squeal_ros.validation import BagError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARK = ROOT / 'config' / 'benchmark.yaml'
-T0 = 1_000_000_000_000_000_000
-STORE = get_typestore(Stores.ROS2_JAZZY)
-_Z = QosTime(0, 0)
-
-
-def qos(rel=QosReliability.RELIABLE):
-    return Qos(QosHistory.KEEP_LAST, 10, rel, QosDurability.VOLATILE, _Z, _Z,
-               QosLiveliness.AUTOMATIC, _Z, False)
-
-
-def stamp(t):
-    return Time(nanoseconds=T0 + int(round(t * 1e9))).to_msg()
-
-
-def write_bag(path, messages, storage=StoragePlugin.MCAP, store=STORE):
-    """messages: [(t [s], topic, msgtype, rclpy message or bytes)]."""
-    w = Writer(path, version=9, storage_plugin=storage)
-    conns = {}
-    with w:
-        for t, topic, typ, msg in sorted(messages, key=lambda m: m[0]):
-            if topic not in conns:
-                conns[topic] = w.add_connection(topic, typ, typestore=store,
-                                                offered_qos_profiles=[qos()])
-            raw = msg if isinstance(msg, bytes) else serialize_message(msg)
-            w.write(conns[topic], T0 + int(round(t * 1e9)), raw)
-    return path
 
 
 def kin_msg(t, aoa=0.04):

@@ -16,14 +16,11 @@ pytest.importorskip('rclpy')
 pytest.importorskip('rosbags')
 
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-from rclpy.time import Time  # noqa: E402
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,  # noqa: E402
-                                QosReliability, QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Float64, Float64MultiArray, String  # noqa: E402
 
+from bag_helpers import T0, stamp, write_bag  # noqa: E402
 from squeal_ros import validation as val  # noqa: E402
 from squeal_ros.cli import validate as cli  # noqa: E402
 from squeal_ros.config import load_config  # noqa: E402
@@ -33,31 +30,6 @@ from squeal_ros.ros import conversions as conv  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARK = ROOT / 'config' / 'benchmark.yaml'
 SAMPLE = ROOT / 'bags' / 'benchmark_curve'
-T0 = 1_000_000_000_000_000_000
-STORE = get_typestore(Stores.ROS2_JAZZY)
-_Z = QosTime(0, 0)
-QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE, _Z, _Z,
-          QosLiveliness.AUTOMATIC, _Z, False)
-
-
-def stamp(t):
-    return Time(nanoseconds=T0 + int(round(t * 1e9))).to_msg()
-
-
-def write_bag(path, messages, storage=StoragePlugin.MCAP):
-    """messages: [(t [s], topic, msgtype, rclpy message or raw CDR bytes)]."""
-    w = Writer(path, version=9, storage_plugin=storage)
-    conns = {}
-    with w:
-        for t, topic, typ, msg in sorted(messages, key=lambda m: m[0]):
-            if topic not in conns:
-                conns[topic] = w.add_connection(topic, typ, typestore=STORE,
-                                                offered_qos_profiles=[QOS])
-            raw = msg if isinstance(msg, bytes) else serialize_message(msg)
-            w.write(conns[topic], T0 + int(round(t * 1e9)), raw)
-    return path
-
-
 def ref_msg(t, squeal, f=math.nan, level=math.nan, mode='', window=1.0):
     m = JointState()
     m.header.stamp = stamp(t)
