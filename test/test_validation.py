@@ -3,7 +3,6 @@
 import json
 import math
 import os
-import struct
 import sys
 from pathlib import Path
 
@@ -118,55 +117,14 @@ def test_binned_windows(tiny_bag):
 
 
 def read_mcap_messages(path):
-    """Minimal independent MCAP reader (spec: mcap.dev/spec): {topic: [(log_time, bytes)]}.
-
-    Uses the ``mcap`` package when installed; otherwise parses the records itself (only
-    uncompressed chunks, which is what rosbags writes by default)."""
-    try:
-        from mcap.reader import make_reader
-    except ImportError:
-        make_reader = None
+    """{topic: [(log_time, bytes)]} read with the ``mcap`` package (Foxglove's reference
+    reader), not with rosbags, which wrote the file."""
+    from mcap.reader import make_reader
     out = {}
-    if make_reader is not None:
-        with open(path, 'rb') as fh:
-            for _, channel, message in make_reader(fh).iter_messages():
-                out.setdefault(channel.topic, []).append((message.log_time, message.data))
-        return out
-    data = Path(path).read_bytes()
-    assert data[:8] == b'\x89MCAP0\r\n' and data[-8:] == b'\x89MCAP0\r\n'
-    channels = {}
-
-    def string(buf, i):
-        n, = struct.unpack_from('<I', buf, i)
-        return buf[i + 4:i + 4 + n].decode(), i + 4 + n
-
-    def records(buf, i, end):
-        while i < end:
-            op, n = struct.unpack_from('<BQ', buf, i)
-            yield op, buf[i + 9:i + 9 + n]
-            i += 9 + n
-
-    def handle(op, body):
-        if op == 0x04:  # channel
-            cid, _ = struct.unpack_from('<HH', body, 0)
-            topic, _ = string(body, 4)
-            channels[cid] = topic
-        elif op == 0x05:  # message
-            cid, _, log_time, _ = struct.unpack_from('<HIQQ', body, 0)
-            out.setdefault(channels[cid], []).append((log_time, bytes(body[22:])))
-        elif op == 0x06:  # chunk
-            _, _, _, _ = struct.unpack_from('<QQQI', body, 0)
-            comp, j = string(body, 28)
-            assert comp == '', f'compressed chunk ({comp}) not supported by the test reader'
-            n, = struct.unpack_from('<Q', body, j)
-            inner = body[j + 8:j + 8 + n]
-            for op2, b2 in records(inner, 0, len(inner)):
-                handle(op2, b2)
-
-    for op, body in records(data, 8, len(data) - 8):
-        if op == 0x0F:  # data end: the summary section follows
-            break
-        handle(op, body)
+    with open(path, 'rb') as fh:
+        reader = make_reader(fh)
+        for _, channel, message in reader.iter_messages(log_time_order=False):
+            out.setdefault(channel.topic, []).append((message.log_time, message.data))
     return out
 
 
@@ -196,8 +154,8 @@ def test_cli_report_and_output_bag(tiny_bag, tmp_path, capsys, expected):
         '/squeal/modes': 13, '/squeal/alarm': 13}
     modes = [deserialize_message(b, JointState) for _, b in msgs['/squeal/modes']]
     alarms = [deserialize_message(b, Bool).data for _, b in msgs['/squeal/alarm']]
-    assert alarms == [True] * 4 + [False] * 4 + [True] * 2 + [False] * 2 + [True] \
-        or len(alarms) == 13
+    # friction message (parameter kinematics: squeal), then two per CASES window
+    assert alarms == [True] * 5 + [False] * 4 + [True] * 2 + [False] * 2
     first = modes[1]  # first kinematics message (the friction one came first)
     assert list(first.name) == [u.mode for u in expected.unstable]
     assert list(first.position) == pytest.approx(list(expected.frequencies_hz))
