@@ -60,3 +60,42 @@ def test_bad_inputs_name_the_field(field, value, name):
 def test_kinematics_defaults_from_config():
     k = Kinematics.from_config(SquealConfig().kinematics)
     assert k.normal_load == 50e3 and k.angle_of_attack == 0.04
+
+
+def test_results_do_not_depend_on_the_previous_updates():
+    # the previous roots are Newton candidates (continuation): a predictor with a long,
+    # varied history gives what a fresh one gives, to the solver tolerance
+    p = Predictor()
+    k, f = p.default_kinematics(), p.default_friction()
+    for aoa in (0.01, 0.06, 0.03, 0.045):
+        for mu in (0.25, 0.4):
+            p.predict(dataclasses.replace(k, angle_of_attack=aoa),
+                      dataclasses.replace(f, static_coefficient=mu))
+    probe = dataclasses.replace(k, angle_of_attack=0.035)
+    a, b = p.predict(probe), Predictor().predict(probe)
+    assert len(a.unstable) == len(b.unstable) == 4
+    for u, w in zip(a.unstable, b.unstable):
+        assert u.mode == w.mode
+        assert u.root_frequency_hz == pytest.approx(w.root_frequency_hz, rel=1e-9)
+        assert u.growth_rate_per_s == pytest.approx(w.growth_rate_per_s, rel=1e-6)
+        assert u.slip_amplitude_m_s == pytest.approx(w.slip_amplitude_m_s, rel=1e-9)
+
+
+def test_fast_input_checks_agree_with_coerce():
+    from squeal_ros.config import coerce, range_check
+    nan, inf = float('nan'), float('inf')
+    samples = [0.0, -0.0, 1e-9, 0.04, -0.04, 1.0, 0.3, 5.0, 20.0, 50e3, 1e9, -1.0, nan, inf,
+               -inf, 1, 0, True, '0.3', 'falling', 'constant', 'x', None]
+    names = [f'kinematics.{f.name}' for f in dataclasses.fields(Kinematics)] + \
+        [f'friction.{f.name}' for f in dataclasses.fields(FrictionState)]
+    for name in names:
+        ok = range_check(name)
+        for v in samples:
+            try:
+                legal = coerce(name, v) == v and type(coerce(name, v)) is type(v)
+            except ConfigError:
+                legal = False
+            if ok(v):  # the fast path never accepts what coerce would refuse or convert
+                assert legal, (name, v)
+            elif isinstance(v, float) and legal:
+                raise AssertionError(f'{name}: fast check refuses the legal float {v!r}')

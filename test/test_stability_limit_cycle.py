@@ -110,6 +110,47 @@ def test_describing_function_closed_form_linear_law():
         assert got == pytest.approx(ref, rel=2e-3)
 
 
+def test_describing_function_derivative_matches_difference_quotient():
+    law = _benchmark_law()
+    v0 = 20 / 3.6 * math.sin(0.04)
+    # below reversal, at it and past it (the kinks of N_DF lie between the pieces)
+    V = v0 * np.array([0.6, 0.95, 0.999, 1.004, 1.05, 3.0])
+    N, dN = describing_function(law, 0.0, v0, 50e3, V, derivative=True)
+    assert N == pytest.approx(describing_function(law, 0.0, v0, 50e3, V), rel=1e-12)
+    h = 1e-5 * V
+    fd = (describing_function(law, 0.0, v0, 50e3, V + h)
+          - describing_function(law, 0.0, v0, 50e3, V - h)) / (2 * h)
+    assert dN == pytest.approx(fd, rel=1e-4, abs=1e-6 * np.abs(fd).max())
+
+
+def test_solve_amplitudes_meets_its_tolerance():
+    law = _benchmark_law()
+    v0 = 20 / 3.6 * math.sin(0.04)
+    target = np.array([50.0, 300.0, 1200.0, 5000.0])
+    V = solve_amplitudes(law, 0.0, v0, 50e3, target)
+    assert np.all(np.isfinite(V))
+    N, dN = describing_function(law, 0.0, v0, 50e3, V, derivative=True)
+    assert np.all(dN < 0)  # the falling (stable) branch
+    assert np.abs((N - target) / dN) == pytest.approx(0.0, abs=1e-5 * v0)
+
+
+def test_newton_bracketed_falls_back_to_bisection():
+    from squeal_ros.model.roots import newton_bracketed
+    calls = []
+
+    def fdf(x, idx):
+        calls.append(x.size)
+        # f = x^3 - 2 (root 2^(1/3)); the derivative is returned wrong in sign for the
+        # first bracket, so its Newton steps leave the bracket and bisection must take over
+        sign = np.where(idx == 0, -1.0, 1.0)
+        return x ** 3 - 2.0, sign * 3 * x * x
+
+    a, b = np.array([0.0, 1.0]), np.array([2.0, 2.0])
+    x = newton_bracketed(fdf, a, b, a ** 3 - 2.0, 0.5 * (a + b), xtol=1e-12)
+    assert x == pytest.approx([2 ** (1 / 3)] * 2, abs=1e-11)
+    assert calls[-1] == 1  # the exact-derivative bracket converged first
+
+
 def test_power_balance_amplitude_benchmark_range():
     # physics.md 10.4: V = (1.005 - 1.015) v0 for R = 100 ... 2000 N s/m
     law = _benchmark_law()

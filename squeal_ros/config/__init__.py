@@ -1,7 +1,8 @@
 """Model configuration: dataclasses with units and ranges, validation, params-file loading."""
 
 from .params import (ConfigError, ParameterInfo, coerce, load_config, parameter_info,
-                     parameters, read_params_file, to_flat_dict, validate, with_values)
+                     parameters, range_check, read_params_file, to_flat_dict, validate,
+                     with_values)
 from .schema import (ContactConfig, FieldSpec, FrictionConfig, KinematicsConfig,
                      RadiationConfig, RailConfig, SolverConfig, SquealConfig, TrackConfig,
                      WheelConfig)
@@ -10,5 +11,5 @@ __all__ = [
     'ConfigError', 'ContactConfig', 'FieldSpec', 'FrictionConfig', 'KinematicsConfig',
     'ParameterInfo', 'RadiationConfig', 'RailConfig', 'SolverConfig', 'SquealConfig',
     'TrackConfig', 'WheelConfig', 'coerce', 'load_config', 'parameter_info', 'parameters',
-    'read_params_file', 'to_flat_dict', 'validate', 'with_values',
+    'range_check', 'read_params_file', 'to_flat_dict', 'validate', 'with_values',
 ]

@@ -10,7 +10,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import yaml
 
@@ -98,6 +98,23 @@ def coerce(name: str, value: Any) -> Any:
     if lo_bad or hi_bad:
         raise ConfigError(name, value, f'out of range {spec.range_text()} {spec.unit}'.rstrip())
     return value
+
+
+def range_check(name: str) -> Callable[[Any], bool]:
+    """A fast predicate for parameter ``name``: True if a value needs no conversion and is
+    legal.  False means "ask :func:`coerce`", which converts or raises the ConfigError
+    with the reason (NaN, out of range, wrong type); used on every measured input."""
+    info = parameter_info(name)
+    spec = info.spec
+    if info.type is str:
+        choices = frozenset(spec.choices)
+        return lambda v: type(v) is str and (not choices or v in choices)
+    typ = info.type
+    lo = -math.inf if spec.low is None else spec.low
+    hi = math.inf if spec.high is None else spec.high
+    if spec.low_open:
+        return lambda v: type(v) is typ and lo < v <= hi and -math.inf < v < math.inf
+    return lambda v: type(v) is typ and lo <= v <= hi and -math.inf < v < math.inf
 
 
 def validate(config: SquealConfig) -> SquealConfig:

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .creep import CreepLaw
-from .roots import bracketed_roots
+from .roots import newton_bracketed
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 # amplitude table, in units of |v0|: dense just above v0 where N_DF falls steeply
@@ -26,7 +26,7 @@ _U_TABLE = np.concatenate([[0.05, 0.3, 0.6, 0.8, 0.9, 0.95, 0.98, 0.99, 1.0],
 
 
 def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float,
-                        amplitude: np.ndarray) -> np.ndarray:
+                        amplitude: np.ndarray, derivative: bool = False):
     """N_DF(V) = F1(V)/V [N s/m] of the lateral creep force for slip amplitudes ``V``.
 
     F1 = (1/pi) int_0^2pi F(v0 + V cos th) cos th dth = (2/pi) int_0^pi ..., integrated by
@@ -35,6 +35,11 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     (physics.md 10.2).  The true saturation slip uses mu(v) and, with longitudinal
     creepage, lies elsewhere; the integrand is C1 there, so the error stays tiny (below
     1e-5 of c for the benchmark) rather than zero.
+
+    With ``derivative``, also dN_DF/dV [N s^2/m^2] = (dF1/dV - N_DF)/V, where
+    dF1/dV = (2/pi) int_0^pi F'(v) cos^2 th dth (the integrand is continuous across the
+    piece edges, so their motion adds nothing); F' by a central difference of the same law
+    in the same vectorised call.
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
     v_sat = _saturation_slip(law, normal_load)
@@ -47,9 +52,16 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     lo, hi = edges[:, :-1, None], edges[:, 1:, None]
     half = 0.5 * (hi - lo)
     th = 0.5 * (hi + lo) + half * _GL_X  # (m, 4, n)
-    F = law.force_t(v_x, v0 + V[:, None, None] * np.cos(th), normal_load)
-    F1 = (2.0 / math.pi) * np.sum(half * _GL_W * F * np.cos(th), axis=(1, 2))
-    return F1 / V
+    cos_th = np.cos(th)
+    v = v0 + V[:, None, None] * cos_th
+    wc = (2.0 / math.pi) * half * _GL_W * cos_th
+    if not derivative:
+        return np.sum(wc * law.force_t(v_x, v, normal_load), axis=(1, 2)) / V
+    h = 1e-6 * max(abs(v0), 1e-3)
+    F, Fp, Fm = law.force_t(v_x, np.stack([v, v + h, v - h]), normal_load)
+    N = np.sum(wc * F, axis=(1, 2)) / V
+    dF1 = np.sum(wc * cos_th * (Fp - Fm), axis=(1, 2)) / (2.0 * h)
+    return N, (dF1 - N) / V
 
 
 # short table of the usual falling branch: from the peak of N_DF, where the slip minimum
@@ -65,8 +77,8 @@ def _saturation_slip(law: CreepLaw, normal_load: float) -> float:
 
 
 def amplitude_table(law: CreepLaw, v_x: float, v0: float, normal_load: float,
-                    short: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """(V, N_DF(V)) on a table of amplitudes around and above |v0| (one vectorised call)."""
+                    short: bool = False):
+    """(V, N_DF(V), dN_DF/dV) on a table of amplitudes around and above |v0| (one call)."""
     scale = max(abs(v0), 1e-3)
     if short:
         peak = max(1.0 - _saturation_slip(law, normal_load) / scale, 0.05)
@@ -74,7 +86,28 @@ def amplitude_table(law: CreepLaw, v_x: float, v0: float, normal_load: float,
     else:
         u = _U_TABLE
     V = u * scale
-    return V, describing_function(law, v_x, v0, normal_load, V)
+    return (V, *describing_function(law, v_x, v0, normal_load, V, derivative=True))
+
+
+def _hermite_root(x0, x1, f0, f1, d0, d1) -> np.ndarray:
+    """Root in [x0, x1] of the cubic Hermite interpolant of (f, f') (f0 f1 < 0): a start
+    for Newton that is usually within its tolerance already.  Scalar loop (at most a few
+    brackets): three Newton steps on the cubic from linear interpolation, kept inside."""
+    out = np.empty(len(x0))
+    for i, (a, b, fa, fb, da, db) in enumerate(zip(x0.tolist(), x1.tolist(), f0.tolist(),
+                                                   f1.tolist(), d0.tolist(), d1.tolist())):
+        h = b - a
+        # p(t) = fa + c1 t + c2 t^2 + c3 t^3 on t in [0, 1]
+        c1, c3 = h * da, 2.0 * (fa - fb) + h * (da + db)
+        c2 = 3.0 * (fb - fa) - h * (2.0 * da + db)
+        t = fa / (fa - fb)
+        for _ in range(3):
+            dp = (3.0 * c3 * t + 2.0 * c2) * t + c1
+            if dp == 0.0:
+                break
+            t = min(max(t - (((c3 * t + c2) * t + c1) * t + fa) / dp, 0.0), 1.0)
+        out[i] = a + t * h
+    return out
 
 
 def _falling_brackets(V: np.ndarray, N: np.ndarray, target: np.ndarray):
@@ -98,10 +131,10 @@ def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
         return out
     # the short table brackets the usual case; it is trusted only if its maximum is an
     # interior point (the peak of N_DF just below v0 lies inside it)
-    V, N = amplitude_table(law, v_x, v0, normal_load, short=True)
+    V, N, dN = amplitude_table(law, v_x, v0, normal_load, short=True)
     k, kmax = _falling_brackets(V, N, target)
     if kmax == 0 or np.any(k < 0):
-        V, N = amplitude_table(law, v_x, v0, normal_load)
+        V, N, dN = amplitude_table(law, v_x, v0, normal_load)
         k, kmax = _falling_brackets(V, N, target)
     has = k > 0
     if not has.any():
@@ -109,7 +142,12 @@ def solve_amplitudes(law: CreepLaw, v_x: float, v0: float, normal_load: float,
     k = k[has]
     tgt = target[has]
     lo, hi = V[k - 1], V[k]
-    out[has] = bracketed_roots(
-        lambda v, idx: describing_function(law, v_x, v0, normal_load, v) - tgt[idx],
-        lo, hi, N[k - 1] - tgt, N[k] - tgt, xtol=rtol * hi)
+    f_lo = N[k - 1] - tgt
+    x0 = _hermite_root(lo, hi, f_lo, N[k] - tgt, dN[k - 1], dN[k])
+
+    def fdf(v, idx):
+        n, dn = describing_function(law, v_x, v0, normal_load, v, derivative=True)
+        return n - tgt[idx], dn
+
+    out[has] = newton_bracketed(fdf, lo, hi, f_lo, x0, xtol=rtol * hi)
     return out

@@ -21,7 +21,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..config import ConfigError, SquealConfig, coerce, validate
+from ..config import ConfigError, SquealConfig, coerce, range_check, validate
 from .contact import HertzContact, KalkerCoefficients, kalker_coefficients, solve_contact
 from .creep import CreepLaw, Linearisation, linearise, steady_slip
 from .friction import make_friction_law
@@ -35,6 +35,16 @@ from .track import RailMobility, make_track
 from .wheel import WheelModes, WheelModesError, load_wheel_modes, rotate_shapes
 
 TWO_PI = 2.0 * math.pi
+
+
+def _input_checks(cls, group: str) -> tuple:
+    """(field, parameter name, fast range predicate) for each field of an input class."""
+    return tuple((f.name, f'{group}.{f.name}', range_check(f'{group}.{f.name}'))
+                 for f in dataclasses.fields(cls))
+
+
+_KINEMATICS_CHECKS = _input_checks(Kinematics, 'kinematics')
+_FRICTION_CHECKS = _input_checks(FrictionState, 'friction')
 
 
 def frequency_grid(f_min: float, f_max: float, modes: WheelModes, coarse_resolution: float,
@@ -126,6 +136,8 @@ class Predictor:
         self._H = self.system.modal(self._s)
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
+        self._checked: Optional[tuple] = None  # last (kinematics, friction) that passed
+        self._last_roots: dict = {}  # mode index -> root s [1/s] of the last prediction
         self._shear_modulus = cfg.contact.youngs_modulus / (
             2.0 * (1.0 + cfg.contact.poisson_ratio))
         self._set_radiation()
@@ -158,6 +170,8 @@ class Predictor:
             new = Predictor.__new__(Predictor)
             new.__dict__.update(self.__dict__)
             new.config = config
+            new._checked = None
+            new._last_roots = {}
             # contact states depend on the wheel geometry and the contact constants only
             keep = config.wheel == old.wheel and config.contact == old.contact
             new._contacts = self._contacts if keep else OrderedDict()
@@ -179,16 +193,24 @@ class Predictor:
         return FrictionState.from_config(self.config.friction)
 
     def check_inputs(self, kin: Kinematics, fr: FrictionState) -> None:
-        """Validate measured inputs against the parameter ranges (ConfigError names the field)."""
-        for f in dataclasses.fields(kin):
-            coerce('kinematics.' + f.name, getattr(kin, f.name))
-        for f in dataclasses.fields(fr):
-            coerce('friction.' + f.name, getattr(fr, f.name))
+        """Validate measured inputs against the parameter ranges (ConfigError names the field).
+
+        The last pair that passed is remembered (the inputs are frozen dataclasses), so the
+        node, which checks an input on arrival, does not pay twice when it predicts.
+        """
+        if self._checked == (kin, fr):
+            return
+        for obj, checks in ((kin, _KINEMATICS_CHECKS), (fr, _FRICTION_CHECKS)):
+            for field, name, ok in checks:
+                value = getattr(obj, field)
+                if not ok(value):
+                    coerce(name, value)  # raises the ConfigError (or accepts, e.g. an int)
         lo, hi = self.modes.position_range()
         y = kin.lateral_contact_position
         if not lo - 1e-12 <= y <= hi + 1e-12:
             raise ConfigError('kinematics.lateral_contact_position', y,
                               f'outside the shape data of the modes file [{lo:g}, {hi:g}] m')
+        self._checked = (kin, fr)
 
     # -- cached contact state -----------------------------------------------------------
     def _contact_state(self, load: float, y: float, angle: float) -> _ContactState:
@@ -314,19 +336,12 @@ class Predictor:
             n_up = int(np.count_nonzero(lin.c * st.re_up > 1.0))
         else:  # positive damping and no coupling: Re G = c Re Ytt <= 0, stable
             wc, reg, n_up = np.zeros(0), np.zeros(0), 0
-        imode = attribute_modes(self.system.modal(1j * wc), cp.phi_t, cp.phi_n)
-        start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode],
-                                  cp.phi_t[imode], lin.c)
-        taylor = self.system.rail_taylor(wc)
-
-        def G_near(s, idx):
-            # rail continued by its Taylor polynomial about the crossing each point belongs to
-            return G_at(s, self.system.rail_from_taylor(taylor[:, idx], s, wc[idx]))
-
-        roots, n_spur = complex_roots(G_near, wc, TWO_PI * cfg.solver.min_frequency * 0.5,
-                                      start, trust_start=not st.coupled)
-        unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode, loop_parts,
-                                      kin)
+        if wc.size == 0:
+            unstable, n_spur = (), 0
+        else:
+            roots, imode, n_spur = self._complex_roots(st, lin, wc, reg, G_at)
+            unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode,
+                                          loop_parts, kin)
         notes = tuple(
             f'{u.mode} {u.frequency_hz:.1f} Hz: normal force harmonic {u.normal_force_n:.3g} N '
             f'exceeds half the static load; loss of contact is likely and is not modelled '
@@ -335,6 +350,36 @@ class Predictor:
         return Prediction(kinematics=kin, friction=fr, contact=st.hertz, kalker=st.kalker,
                           linearisation=lin, unstable=unstable, upward_crossings=n_up,
                           spurious_roots=n_spur, notes=notes)
+
+    def _complex_roots(self, st: _ContactState, lin: Linearisation, wc: np.ndarray,
+                       reg: np.ndarray, G_at):
+        """Closed-loop roots near the crossings ``wc`` [rad/s], their attributed wheel modes
+        and the number of spurious roots dropped."""
+        cp = st.point
+        H_c = self.system.modal(1j * wc)
+        imode = attribute_modes(H_c, cp.phi_t, cp.phi_n)
+        phi_r = cp.phi_t[imode]
+        # without coupling G(i wc) = c Ytt(i wc) = reg: the rest of Ytt beside mode r
+        residual = 0.0 if st.coupled else \
+            reg / lin.c - phi_r * phi_r * H_c[imode, np.arange(wc.size)]
+        start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode], phi_r,
+                                  lin.c, residual)
+        # continuation: the root each mode had at an earlier update is a candidate start
+        # too (whichever start wins, the converged roots agree to ~1e-12 relative)
+        previous = np.array([self._last_roots.get(r, np.nan) for r in imode.tolist()],
+                            dtype=complex)
+        taylor = self.system.rail_taylor(wc)
+
+        def G_near(s, idx):
+            # rail continued by its Taylor polynomial about the crossing each point belongs to
+            return G_at(s, self.system.rail_from_taylor(taylor[:, idx], s, wc[idx]))
+
+        roots, n_spur = complex_roots(G_near, wc,
+                                      TWO_PI * self.config.solver.min_frequency * 0.5,
+                                      (start, previous))
+        self._last_roots.update((r, z) for r, z in zip(imode.tolist(), roots.tolist())
+                                if z == z)
+        return roots, imode, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,
                              loop_parts) -> np.ndarray:

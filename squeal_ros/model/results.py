@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Dict, Tuple
 
 from ..config import FrictionConfig, KinematicsConfig
 from .contact import HertzContact, KalkerCoefficients
 from .creep import Linearisation
+
+
+def _shallow_fields(obj) -> dict:
+    """Field values of a flat dataclass (``asdict`` deep-copies, ten times slower)."""
+    return {f.name: getattr(obj, f.name) for f in fields(obj)}
 
 
 @dataclass(frozen=True)
@@ -30,7 +35,7 @@ class Kinematics:
     @classmethod
     def from_config(cls, cfg: KinematicsConfig) -> 'Kinematics':
         """The defaults of the ``kinematics.*`` parameters."""
-        return cls(**asdict(cfg))
+        return cls(**_shallow_fields(cfg))
 
 
 @dataclass(frozen=True)
@@ -46,7 +51,7 @@ class FrictionState:
     @classmethod
     def from_config(cls, cfg: FrictionConfig) -> 'FrictionState':
         """The defaults of the ``friction.*`` parameters."""
-        return cls(**asdict(cfg))
+        return cls(**_shallow_fields(cfg))
 
 
 @dataclass(frozen=True)

@@ -46,14 +46,57 @@ def bracketed_roots(f: Callable[[np.ndarray, np.ndarray], np.ndarray], a: np.nda
     return x
 
 
+def newton_bracketed(fdf: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+                     a: np.ndarray, b: np.ndarray, fa: np.ndarray, x0: np.ndarray,
+                     xtol: float | np.ndarray, max_iter: int = 60) -> np.ndarray:
+    """Roots of a real function in the brackets [a_i, b_i] by safeguarded Newton, together.
+
+    ``rtsafe`` of Press et al. (Numerical Recipes, 2007, 9.4), vectorised: from ``x0``
+    (inside its bracket), a Newton step with the derivative; a step that would leave the
+    bracket, or a zero derivative, becomes bisection; every evaluation shrinks the
+    bracket.  ``fdf(x, idx)`` returns (f, df/dx) at the unconverged abscissae ``x`` of the
+    brackets ``idx``; ``fa`` = f(a) fixes the sign convention.  Converged when the step is
+    below ``xtol``: with quadratic convergence, the error after that step is far smaller.
+    """
+    a = np.array(a, dtype=float)
+    b = np.array(b, dtype=float)
+    x = np.array(x0, dtype=float)
+    if a.size == 0:
+        return x
+    pos_a = np.asarray(fa, dtype=float) > 0  # sign of f at a (the other end has the other)
+    xtol = np.broadcast_to(np.asarray(xtol, dtype=float), a.shape)
+    idx = np.arange(a.size)
+    for _ in range(max_iter):
+        if idx.size == 0:
+            break
+        xi = x[idx]
+        f, df = fdf(xi, idx)
+        # shrink the bracket: x replaces the end whose sign it shares
+        at_a = (f > 0) == pos_a[idx]
+        ai = np.where(at_a, xi, a[idx])
+        bi = np.where(at_a, b[idx], xi)
+        a[idx], b[idx] = ai, bi
+        step = f / np.where(df != 0, df, np.inf)
+        xn = xi - step
+        lo, hi = np.minimum(ai, bi), np.maximum(ai, bi)
+        bisect = (df == 0) | ~((xn > lo) & (xn < hi))
+        xn = np.where(bisect, 0.5 * (ai + bi), xn)
+        dx = np.where(bisect, 0.5 * (hi - lo), np.abs(step))
+        x[idx] = xn
+        idx = idx[(f != 0) & (dx > xtol[idx])]
+    return x
+
+
 def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
-                   rtol: float = 1e-8,
+                   rtol: float = 1e-6,
                    max_iter: int = 40, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
     """Newton's method for analytic f in the complex plane, vectorised over starting points.
 
     ``f(z, idx)`` receives the points and the index of the starting point each belongs to.
-    The derivative is a central difference with relative step ``step``.  Returns the roots
-    and a boolean array saying which converged.
+    The derivative is a central difference with relative step ``step``.  A point has
+    converged when its Newton step is below ``rtol`` |z|; the step is then applied, and
+    with quadratic convergence the remaining error is of order (rtol |z|)^2 / |z|, far
+    below the step.  Returns the roots and a boolean array saying which converged.
     """
     z = np.array(z0, dtype=complex)
     conv = np.zeros(z.shape, dtype=bool)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -82,27 +82,30 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
 
 
 def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
-                  min_omega: float, start: np.ndarray | None = None,
-                  trust_start: bool = False) -> tuple[np.ndarray, int]:
-    """Roots of 1 - G(s) = 0 by vectorised Newton, from ``start`` (default s = i omega_c).
+                  min_omega: float, starts: Sequence[np.ndarray] = ()
+                  ) -> tuple[np.ndarray, int]:
+    """Roots of 1 - G(s) = 0 by vectorised Newton, one per crossing omega_c.
 
     ``G_near(s, idx)`` evaluates the loop for points belonging to crossing ``idx`` (its
-    continuation off the axis may be centred on that crossing).  The better of the two
-    starting points (smaller |1 - G|) is used per crossing, or ``start`` alone with
-    ``trust_start`` (e.g. the single-mode root when there is no normal coupling).
+    continuation off the axis may be centred on that crossing).  Candidate starts are
+    s = i omega_c and each array of ``starts`` (NaN: no candidate); per crossing, the one
+    with the smallest |1 - G| is used (all evaluated in one call).
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
     ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
     """
     if omega_c.size == 0:
         return np.zeros(0, dtype=complex), 0
-    z0 = 1j * omega_c
-    if start is not None and trust_start:
-        z0, start = start, None
-    if start is not None:
-        k = omega_c.size
-        both = G_near(np.concatenate([z0, start]), np.concatenate([np.arange(k)] * 2))
-        z0 = np.where(np.abs(1 - both[k:]) < np.abs(1 - both[:k]), start, z0)
+    k = omega_c.size
+    cand = np.stack([1j * omega_c, *[np.asarray(s, dtype=complex) for s in starts]])
+    if len(cand) > 1:
+        bad = ~np.isfinite(cand)
+        res = np.abs(1.0 - G_near(np.where(bad, cand[0], cand).ravel(),
+                                  np.tile(np.arange(k), len(cand)))).reshape(cand.shape)
+        best = np.argmin(np.where(bad | ~np.isfinite(res), np.inf, res), axis=0)
+        z0 = cand[best, np.arange(k)]
+    else:
+        z0 = cand[0]
     z, conv = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), z0)
     spurious = conv & (np.abs(z.imag) < min_omega)
     ok = conv & ~spurious
@@ -110,11 +113,19 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
 
 
 def single_mode_roots(omega_r: np.ndarray, zeta_r: np.ndarray, phi_t: np.ndarray,
-                      c: float) -> np.ndarray:
-    """Closed-form root of one mode with the negative damper c alone (physics.md 9.2):
-    s^2 + (2 zeta w_r - c phi_t^2) s + w_r^2 = 0, upper half plane (a Newton start)."""
-    b = 0.5 * (2.0 * zeta_r * omega_r - c * phi_t * phi_t)
-    return -b + 1j * np.sqrt(np.maximum(omega_r * omega_r - b * b, 0.0))
+                      c: float, residual: np.ndarray | complex = 0.0) -> np.ndarray:
+    """Root of one mode with the negative damper c (physics.md 9.2), upper half plane.
+
+    Without ``residual``: s^2 + (2 zeta w_r - c phi_t^2) s + w_r^2 = 0.  With the rest of
+    the loop mobility held at its value R near the root (other modes, rail, contact
+    spring: 1 - c (phi_t^2 H_r(s) + R) = 0), the damper seen by the mode becomes
+    c / (1 - c R), complex: the same quadratic with that coefficient.  A Newton start.
+    """
+    c_eff = c / (1.0 - c * np.asarray(residual, dtype=complex))
+    b = 0.5 * (2.0 * zeta_r * omega_r - c_eff * phi_t * phi_t)
+    root = np.sqrt(b * b - omega_r * omega_r)  # principal branch
+    s1, s2 = -b + root, -b - root
+    return np.where(s1.imag >= s2.imag, s1, s2)
 
 
 def attribute_modes(H: np.ndarray, phi_t: np.ndarray, phi_n: np.ndarray) -> np.ndarray:
