@@ -100,6 +100,25 @@ class _ContactState:
     zeros_down: Optional[np.ndarray] = None
     re_down: Optional[np.ndarray] = None
     re_up: Optional[np.ndarray] = None
+    at_zeros: Optional['_LoopAt'] = None  # the loop terms at zeros_down
+
+
+@dataclass(frozen=True)
+class _LoopAt:
+    """Loop terms at a few frequencies (crossings or limit-cycle frequencies)."""
+
+    w: np.ndarray  # [rad/s]
+    H: np.ndarray  # modal factors H_r(i w), (modes, k)
+    A: np.ndarray  # Ytt_c = Ytt - Ytn^2/Ynn [s/kg]
+    B0: np.ndarray  # Ynt/Ynn [-]
+    imode: Optional[np.ndarray] = None  # attributed wheel mode (crossings only)
+    taylor: Optional[np.ndarray] = None  # rail Taylor data about i w (crossings only)
+
+    def take(self, sel: np.ndarray) -> '_LoopAt':
+        """The terms at the selected frequencies (boolean mask or indices)."""
+        return _LoopAt(self.w[sel], self.H[:, sel], self.A[sel], self.B0[sel],
+                       None if self.imode is None else self.imode[sel],
+                       None if self.taylor is None else self.taylor[:, sel])
 
 
 class Predictor:
@@ -241,12 +260,27 @@ class Predictor:
                 order = np.argsort(omega)
                 omega = omega[order]
                 A, B0 = np.concatenate([A, A2])[order], np.concatenate([B0, B2])[order]
-        zeros = (None, None, None) if coupled else self._tangential_zeros(omega, A, cp)
+        if coupled:
+            zeros = (None, None, None, None)
+        else:  # the crossings are fixed by the contact: so are the loop terms there
+            zeros = self._tangential_zeros(omega, A, cp)
+            zeros = (*zeros, self._loop_at(cp, zeros[0], crossings=True))
         st = _ContactState(hz, kal, cp, phi_y, phi_z, omega, A, B0, coupled, *zeros)
         self._contacts[key] = st
         if len(self._contacts) > 16:
             self._contacts.popitem(last=False)
         return st
+
+    def _loop_at(self, cp: ContactPoint, w: np.ndarray, crossings: bool = False) -> _LoopAt:
+        """Loop terms at the frequencies ``w`` [rad/s]; with ``crossings`` also the
+        attributed modes and the rail's Taylor data for the complex roots."""
+        s = 1j * w
+        H = self.system.modal(s)
+        A, B0 = loop_terms(*self.system.total(s, cp, H))
+        if not crossings:
+            return _LoopAt(w, H, A, B0)
+        return _LoopAt(w, H, A, B0, attribute_modes(H, cp.phi_t, cp.phi_n),
+                       self.system.rail_taylor(w))
 
     def _tangential_zeros(self, omega: np.ndarray, Ytt: np.ndarray, cp: ContactPoint):
         """Zeros of Im Ytt(i w) on the grid, refined (downward ones) by the same crossing
@@ -314,7 +348,6 @@ class Predictor:
                 friction: Optional[FrictionState] = None) -> Prediction:
         """Unstable frequencies, limit cycles and sound power for one curving state."""
         kin, fr, st, creep, lin = self._operating_point(kinematics, friction)
-        cfg = self.config
         kB = lin.s0 * lin.mu_N
         cp = st.point
 
@@ -330,18 +363,20 @@ class Predictor:
 
         if st.coupled:
             wc, reg, n_up = find_crossings(st.omega, lin.c * st.A + kB * st.B0, G_at)
+            at_c = self._loop_at(cp, wc, crossings=True) if wc.size else None
         elif lin.c > 0.0:  # G = c Ytt: the cached zeros of Im Ytt, where c Re Ytt > 1
             keep = lin.c * st.re_down > 1.0
             wc, reg = st.zeros_down[keep], lin.c * st.re_down[keep]
             n_up = int(np.count_nonzero(lin.c * st.re_up > 1.0))
+            at_c = st.at_zeros.take(keep)
         else:  # positive damping and no coupling: Re G = c Re Ytt <= 0, stable
             wc, reg, n_up = np.zeros(0), np.zeros(0), 0
         if wc.size == 0:
             unstable, n_spur = (), 0
         else:
-            roots, imode, n_spur = self._complex_roots(st, lin, wc, reg, G_at)
-            unstable = self._limit_cycles(st, creep, lin, kB, wc, reg, roots, imode,
-                                          loop_parts, kin)
+            roots, n_spur = self._complex_roots(st, lin, at_c, G_at)
+            unstable = self._limit_cycles(st, creep, lin, kB, at_c, reg, roots, loop_parts,
+                                          kin)
         notes = tuple(
             f'{u.mode} {u.frequency_hz:.1f} Hz: normal force harmonic {u.normal_force_n:.3g} N '
             f'exceeds half the static load; loss of contact is likely and is not modelled '
@@ -351,24 +386,21 @@ class Predictor:
                           linearisation=lin, unstable=unstable, upward_crossings=n_up,
                           spurious_roots=n_spur, notes=notes)
 
-    def _complex_roots(self, st: _ContactState, lin: Linearisation, wc: np.ndarray,
-                       reg: np.ndarray, G_at):
-        """Closed-loop roots near the crossings ``wc`` [rad/s], their attributed wheel modes
-        and the number of spurious roots dropped."""
-        cp = st.point
-        H_c = self.system.modal(1j * wc)
-        imode = attribute_modes(H_c, cp.phi_t, cp.phi_n)
+    def _complex_roots(self, st: _ContactState, lin: Linearisation, at_c: _LoopAt, G_at):
+        """Closed-loop roots near the crossings ``at_c.w`` [rad/s] and the number of
+        spurious roots dropped."""
+        cp, wc, imode = st.point, at_c.w, at_c.imode
         phi_r = cp.phi_t[imode]
-        # without coupling G(i wc) = c Ytt(i wc) = reg: the rest of Ytt beside mode r
+        # without coupling 1 - c Ytt = 0: the rest of Ytt beside mode r, held at i wc
         residual = 0.0 if st.coupled else \
-            reg / lin.c - phi_r * phi_r * H_c[imode, np.arange(wc.size)]
+            at_c.A - phi_r * phi_r * at_c.H[imode, np.arange(wc.size)]
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode], phi_r,
                                   lin.c, residual)
         # continuation: the root each mode had at an earlier update is a candidate start
-        # too (whichever start wins, the converged roots agree to ~1e-12 relative)
+        # too (whichever start wins, the converged roots agree to the solver tolerance)
         previous = np.array([self._last_roots.get(r, np.nan) for r in imode.tolist()],
                             dtype=complex)
-        taylor = self.system.rail_taylor(wc)
+        taylor = at_c.taylor
 
         def G_near(s, idx):
             # rail continued by its Taylor polynomial about the crossing each point belongs to
@@ -379,7 +411,7 @@ class Predictor:
                                       (start, previous))
         self._last_roots.update((r, z) for r, z in zip(imode.tolist(), roots.tolist())
                                 if z == z)
-        return roots, imode, n_spur
+        return roots, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,
                              loop_parts) -> np.ndarray:
@@ -416,20 +448,17 @@ class Predictor:
         return w_lc
 
     def _limit_cycles(self, st: _ContactState, creep: CreepLaw, lin: Linearisation,
-                      kB: float, wc, reg, roots, imode, loop_parts, kin: Kinematics):
-        if wc.size == 0:
-            return ()
+                      kB: float, at_c: _LoopAt, reg, roots, loop_parts, kin: Kinematics):
+        wc, imode = at_c.w, at_c.imode
         w_lc = self._balance_frequencies(st, kB, wc, loop_parts)
-        s_lc = 1j * w_lc
-        H = self.system.modal(s_lc)  # (modes, k)
-        tt, tn, nn = self.system.total(s_lc, st.point, H)
-        A, B0 = loop_terms(tt, tn, nn)
+        at = at_c if np.array_equal(w_lc, wc) else self._loop_at(st.point, w_lc)
+        H, A, B0 = at.H, at.A, at.B0
         n_star = ((1.0 - kB * B0) / A).real
         V = solve_amplitudes(creep, lin.v_x, lin.v0, kin.normal_load, n_star)
         # harmonic contact forces (slip velocity as phase reference): F_t = V / A,
         # F_n = -(Ynt/Ynn) F_t (permanent contact)
         Ft = V / A
-        Fn = -(tn / nn) * Ft
+        Fn = -B0 * Ft
         q = H * (st.point.phi_t[:, None] * Ft + st.point.phi_n[:, None] * Fn)  # modal vel.
         v_t = st.point.phi_t @ q
         v_n = st.point.phi_n @ q

@@ -90,16 +90,26 @@ def newton_bracketed(fdf: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, n
 def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
                    rtol: float = 1e-6,
                    max_iter: int = 40, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
-    """Newton's method for analytic f in the complex plane, vectorised over starting points.
+    """Newton's method for analytic f in the complex plane, vectorised over the problems.
 
-    ``f(z, idx)`` receives the points and the index of the starting point each belongs to.
+    ``z0`` has one starting point per problem, shape (k,), or several candidates per
+    problem, shape (m, k) (NaN: no candidate): the first iteration steps from every
+    candidate and each problem continues from the one with the smallest |f|.
+    ``f(z, idx)`` receives the points and the index of the problem each belongs to.
     The derivative is a central difference with relative step ``step``.  A point has
-    converged when its Newton step is below ``rtol`` |z|; the step is then applied, and
-    with quadratic convergence the remaining error is of order (rtol |z|)^2 / |z|, far
-    below the step.  Returns the roots and a boolean array saying which converged.
+    converged when its Newton step is below ``rtol`` |z|; the step is then applied
+    (quadratic convergence: the remaining error is far below the step).  Returns the
+    roots and a boolean array saying which converged.
     """
-    z = np.array(z0, dtype=complex)
-    conv = np.zeros(z.shape, dtype=bool)
+    z0 = np.array(z0, dtype=complex)
+    k = z0.shape[-1]
+    cand = z0.reshape(-1, k)
+    m = cand.shape[0]
+    usable = np.isfinite(cand)
+    z = np.where(usable, cand, cand[0]).ravel()  # the first candidate must be finite
+    owner = np.tile(np.arange(k), m)
+    first = True
+    conv = np.zeros(k, dtype=bool)
     idx = np.arange(z.size)
     for _ in range(max_iter):
         if idx.size == 0:
@@ -108,7 +118,7 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
         scale = np.maximum(np.abs(zi), 1.0)
         h = step * scale
         n = zi.size
-        both = f(np.concatenate([zi, zi + h, zi - h]), np.tile(idx, 3))
+        both = f(np.concatenate([zi, zi + h, zi - h]), np.tile(owner[idx], 3))
         d = (both[n:2 * n] - both[2 * n:]) / (2 * h)
         dz = both[:n] / np.where(d != 0, d, np.inf)  # zero derivative: no step
         # damp very long steps (keeps the iterate in the basin of the starting crossing)
@@ -117,6 +127,12 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
         dz = np.where(adz > lim, dz * (lim / np.maximum(adz, 1e-300)), dz)
         z[idx] = zi - dz
         ok = adz <= rtol * scale
+        if first and m > 1:  # keep, per problem, the candidate with the smallest |f|
+            res = np.where(usable.ravel() & np.isfinite(both[:n]), np.abs(both[:n]), np.inf)
+            best = np.argmin(res.reshape(m, k), axis=0)
+            keep = best * k + np.arange(k)
+            z, ok, idx = z[keep], ok[keep], np.arange(k)
+        first = False
         conv[idx[ok]] = True
         idx = idx[~ok]
     return z, conv

@@ -88,25 +88,16 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
 
     ``G_near(s, idx)`` evaluates the loop for points belonging to crossing ``idx`` (its
     continuation off the axis may be centred on that crossing).  Candidate starts are
-    s = i omega_c and each array of ``starts`` (NaN: no candidate); per crossing, the one
-    with the smallest |1 - G| is used (all evaluated in one call).
+    s = i omega_c and each array of ``starts`` (NaN: no candidate); per crossing, Newton
+    continues from the one with the smallest |1 - G| after the first step.
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
     ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
     """
     if omega_c.size == 0:
         return np.zeros(0, dtype=complex), 0
-    k = omega_c.size
     cand = np.stack([1j * omega_c, *[np.asarray(s, dtype=complex) for s in starts]])
-    if len(cand) > 1:
-        bad = ~np.isfinite(cand)
-        res = np.abs(1.0 - G_near(np.where(bad, cand[0], cand).ravel(),
-                                  np.tile(np.arange(k), len(cand)))).reshape(cand.shape)
-        best = np.argmin(np.where(bad | ~np.isfinite(res), np.inf, res), axis=0)
-        z0 = cand[best, np.arange(k)]
-    else:
-        z0 = cand[0]
-    z, conv = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), z0)
+    z, conv = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), cand)
     spurious = conv & (np.abs(z.imag) < min_omega)
     ok = conv & ~spurious
     return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious))
