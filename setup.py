@@ -17,7 +17,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'numba', 'pyyaml'],
     extras_require={'plots': ['matplotlib']},  # PNG time plot of squeal-validate
     zip_safe=False,
     maintainer='squeal_ros developers',

@@ -9,7 +9,7 @@ from squeal_ros.config import SquealConfig, with_values
 from squeal_ros.model import Predictor
 from squeal_ros.model.contact import kalker_coefficients, solve_contact
 from squeal_ros.model.creep import CreepLaw, linearise
-from squeal_ros.model.friction import FallingFriction
+from squeal_ros.model.friction import ConstantFriction, FallingFriction
 from squeal_ros.model.limit_cycle import describing_function, solve_amplitudes
 from squeal_ros.model.radiation import a_weighting_db, radiation_efficiency
 
@@ -86,28 +86,30 @@ def test_describing_function_small_amplitude_limit():
     assert np.allclose(nd, lin.c, rtol=2e-3)
 
 
-def test_describing_function_closed_form_linear_law():
-    # mu = m0 + m1 |v| (fully saturated, no creep range): closed form of physics.md 10.2
-    class Linear:
-        static_coefficient = 0.3
-        m0, m1 = 0.254, -0.247
-
-        def mu(self, v):
-            return self.m0 + self.m1 * np.abs(v)
-
-        def dmu(self, v):
-            return np.full_like(np.asarray(v, float), self.m1)
-
+def test_describing_function_closed_form_coulomb_law():
+    # constant friction with a very stiff creep law (fully saturated: F = -mu N sign v):
+    # N_DF = -(4 mu N / (pi V)) sqrt(1 - (v0/V)^2) past reversal, 0 below (physics.md 10.2)
     c = solve_contact(50e3, 0.3, 0.0, 0.3, 210e9, 0.3)
     kal = kalker_coefficients(c.a, c.b, 0.3)
-    law = CreepLaw.build(c, kal, 210e9 / 2.6 * 1e6, 20 / 3.6, 0.0, Linear())  # stiff creep
+    law = CreepLaw.build(c, kal, 210e9 / 2.6 * 1e6, 20 / 3.6, 0.0, ConstantFriction(0.3))
     v0, N0 = 0.2222, 50e3
     for Vh in (0.1, 0.3, 0.6):
-        ref = -N0 * Linear.m1
-        if Vh > v0:
-            ref -= 4 * N0 * Linear.m0 / (math.pi * Vh) * math.sqrt(1 - (v0 / Vh) ** 2)
+        ref = 0.0 if Vh < v0 else \
+            -4 * N0 * 0.3 / (math.pi * Vh) * math.sqrt(1 - (v0 / Vh) ** 2)
         got = describing_function(law, 0.0, v0, N0, np.array([Vh]))[0]
-        assert got == pytest.approx(ref, rel=2e-3)
+        assert got == pytest.approx(ref, abs=2e-3 * 4 * N0 * 0.3 / (math.pi * Vh))
+
+
+def test_describing_function_matches_dense_quadrature():
+    # the piecewise Gauss-Legendre rule against a dense trapezoidal rule of the same integral
+    law = _benchmark_law()
+    v0, N0 = 20 / 3.6 * math.sin(0.04), 50e3
+    th = np.linspace(0.0, math.pi, 400_001)
+    for Vh in v0 * np.array([0.3, 0.9, 0.999, 1.01, 1.5, 4.0]):
+        f = law.force_t(0.0, v0 + Vh * np.cos(th), N0) * np.cos(th)
+        ref = (2 / math.pi) * np.trapezoid(f, th) / Vh
+        got = describing_function(law, 0.0, v0, N0, np.array([Vh]))[0]
+        assert got == pytest.approx(ref, rel=1e-6, abs=1e-6 * linearise(law, 0.0, v0, N0).c)
 
 
 def test_describing_function_derivative_matches_difference_quotient():

@@ -1,4 +1,8 @@
-"""Physics core of squeal_ros: pure numpy/scipy, no ROS.
+"""Physics core of squeal_ros: numpy/scipy, no ROS.
+
+The pointwise contact laws (Hertz force, friction coefficient, SHE creep force) are numba
+ufuncs, so that one definition serves numpy arrays here and scalars in the compiled
+right-hand side of the time-domain model (``time_domain``).
 
 Model chain (one module each): ``contact`` (Hertz, Mindlin, Kalker) -> ``friction`` and
 ``creep`` (falling/constant friction, Shen-Hedrick-Elkins, linearisation) -> ``wheel``

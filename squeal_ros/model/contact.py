@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import float64, vectorize
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
@@ -103,15 +104,18 @@ def solve_contact(normal_load: float, rolling_radius: float, wheel_transverse_cu
                         k_n=1.5 * normal_load / delta, k_x=k_x, k_y=k_y)
 
 
-def hertz_normal_force(approach: np.ndarray, k_ref: float, delta_ref: float) -> np.ndarray:
-    """Nonlinear Hertz force N(delta) = N0 (delta/delta0)^(3/2), zero without contact.
+@vectorize([float64(float64, float64, float64)], cache=True)
+def hertz_normal_force(approach, k_ref, delta_ref):
+    """Nonlinear Hertz force N(delta) = N0 (delta/delta0)^(3/2) [N], zero without contact.
 
     Uses the static point (delta_ref, N0 = 2 k_ref delta_ref / 3) of the same contact, so that
-    the tangent at delta_ref is the linearised stiffness ``k_ref``.
+    the tangent at delta_ref is the linearised stiffness ``k_ref`` [N/m]; ``approach`` [m].
+    A compiled ufunc: called with arrays and, by the time-domain model, with scalars.
     """
-    n0 = 2.0 * k_ref * delta_ref / 3.0
-    d = np.maximum(np.asarray(approach, dtype=float), 0.0) / delta_ref
-    return n0 * d * np.sqrt(d)
+    if approach <= 0.0:
+        return 0.0
+    d = approach / delta_ref
+    return (2.0 * k_ref * delta_ref / 3.0) * d * math.sqrt(d)
 
 
 # --- Kalker creep coefficients ------------------------------------------------------------

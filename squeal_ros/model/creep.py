@@ -9,24 +9,47 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Tuple
 
 import numpy as np
+from numba import float64, vectorize
 
 from .contact import HertzContact, KalkerCoefficients
-from .friction import FrictionLaw
+from .friction import FrictionLaw, friction_coefficient
 
 
+@vectorize([float64(float64)], cache=True)
 def she_saturation(x):
     """Shen-Hedrick-Elkins (1983) saturation f(x) = 1 - (1 - x/3)^3 for x <= 3, else 1."""
-    x = np.asarray(x, dtype=float)
-    return np.where(x <= 3.0, 1.0 - (1.0 - np.minimum(x, 3.0) / 3.0) ** 3, 1.0)
+    if x <= 3.0:
+        r = 1.0 - x / 3.0
+        return 1.0 - r * r * r
+    return 1.0
 
 
+@vectorize([float64(float64)], cache=True)
 def she_ratio(x):
     """f(x)/x of the SHE law, finite at x = 0 (= 1 - x/3 + x^2/27 for x <= 3, 1/x above)."""
-    x = np.asarray(x, dtype=float)
-    xc = np.minimum(x, 3.0)
-    return np.where(x <= 3.0, 1.0 - xc / 3.0 + xc * xc / 27.0, 1.0 / np.maximum(x, 3.0))
+    if x <= 3.0:
+        return 1.0 - x / 3.0 + x * x / 27.0
+    return 1.0 / x
+
+
+@vectorize([float64(*[float64] * 10)], cache=True)
+def creep_force_t(v_x, v_t, normal_force, rolling_speed, k_x, k_y, f_spin, mu_s,
+                  dynamic_ratio, decay):
+    """Lateral creep force on the wheel [N]: Kalker's linear forces (Kalker 1967)
+    F_x = k_x xi, F_y = k_y eta + f_spin (k_x = G a b C11, k_y = G a b C22 [N],
+    f_spin = G (ab)^(3/2) C23 phi [N]), saturated by Shen-Hedrick-Elkins (1983) at
+    mu(|v|) N with the friction law of :func:`.friction.friction_coefficient`.
+
+    ``v_x``, ``v_t``: longitudinal and lateral slip velocities [m/s]; creepages are slip
+    velocities over ``rolling_speed`` [m/s].
+    """
+    fx = k_x * v_x / rolling_speed
+    fy = k_y * v_t / rolling_speed + f_spin
+    mu = friction_coefficient(math.hypot(v_x, v_t), mu_s, dynamic_ratio, decay)
+    return -she_ratio(math.hypot(fx, fy) / (mu * normal_force)) * fy
 
 
 @dataclass(frozen=True)
@@ -60,17 +83,15 @@ class CreepLaw:
         """Kalker's linear lateral creep coefficient K = G a b C22 [N]."""
         return self.gab * self.c22
 
+    @property
+    def kernel_args(self) -> Tuple[float, ...]:
+        """The constants of :func:`creep_force_t` after (v_x, v_t, N), in its order."""
+        return (self.rolling_speed, self.gab * self.c11, self.gab * self.c22,
+                self.gab15 * self.c23 * self.spin, *self.friction.coefficients)
+
     def force_t(self, v_x, v_t, normal_force):
         """Lateral creep force on the wheel [N] (Kalker + SHE, mu at the sliding speed)."""
-        V = self.rolling_speed
-        xi = np.asarray(v_x, dtype=float) / V
-        eta = np.asarray(v_t, dtype=float) / V
-        fx = self.gab * self.c11 * xi
-        fy = self.gab * self.c22 * eta + self.gab15 * self.c23 * self.spin
-        flin = np.hypot(fx, fy)
-        mu = self.friction.mu(V * np.hypot(xi, eta))
-        x = flin / (mu * normal_force)
-        return -she_ratio(x) * fy
+        return creep_force_t(v_x, v_t, normal_force, *self.kernel_args)
 
 
 @dataclass(frozen=True)

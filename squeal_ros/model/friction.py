@@ -1,21 +1,36 @@
 """Friction coefficient as a function of sliding velocity: falling and constant laws.
 
 Both laws share one small interface (:class:`FrictionLaw`): ``mu(v)`` and ``dmu(v)`` for a
-sliding speed ``v >= 0`` [m/s], vectorised with numpy.
+sliding speed ``v >= 0`` [m/s], vectorised with numpy, and ``coefficients`` (mu_s, lambda,
+kappa) of the one formula both are, :func:`friction_coefficient`: a compiled ufunc that
+the creep law and the time-domain model call with scalars as well as with arrays.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, Tuple
 
 import numpy as np
+from numba import float64, vectorize
+
+
+@vectorize([float64(float64, float64, float64, float64)], cache=True)
+def friction_coefficient(v, mu_s, dynamic_ratio, decay):
+    """mu(v) = mu_s [lambda + (1 - lambda) exp(-kappa |v|)] [-] at sliding speed v [m/s]
+    (Huang 2007; Ding et al. 2018); constant friction is lambda = 1."""
+    return mu_s * (dynamic_ratio + (1.0 - dynamic_ratio) * math.exp(-decay * abs(v)))
 
 
 class FrictionLaw(Protocol):
     """mu(v) for a sliding speed v [m/s] (v >= 0) and its derivative [s/m]."""
 
     static_coefficient: float
+
+    @property
+    def coefficients(self) -> Tuple[float, float, float]:
+        """(mu_s, lambda, kappa [s/m]) of :func:`friction_coefficient`."""
 
     def mu(self, v: np.ndarray) -> np.ndarray:
         """Friction coefficient [-] at sliding speed ``v`` [m/s]."""
@@ -35,9 +50,12 @@ class FallingFriction:
     dynamic_ratio: float
     decay: float  # kappa [s/m]
 
+    @property
+    def coefficients(self) -> Tuple[float, float, float]:
+        return (self.static_coefficient, self.dynamic_ratio, self.decay)
+
     def mu(self, v):
-        e = np.exp(-self.decay * np.abs(v))
-        return self.static_coefficient * (self.dynamic_ratio + (1.0 - self.dynamic_ratio) * e)
+        return friction_coefficient(v, *self.coefficients)
 
     def dmu(self, v):
         return (-self.static_coefficient * (1.0 - self.dynamic_ratio) * self.decay
@@ -50,8 +68,12 @@ class ConstantFriction:
 
     static_coefficient: float
 
+    @property
+    def coefficients(self) -> Tuple[float, float, float]:
+        return (self.static_coefficient, 1.0, 0.0)
+
     def mu(self, v):
-        return np.full_like(np.asarray(v, dtype=float), self.static_coefficient)
+        return friction_coefficient(v, *self.coefficients)
 
     def dmu(self, v):
         return np.zeros_like(np.asarray(v, dtype=float))

@@ -75,10 +75,12 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 from ..config import ConfigError, SquealConfig, validate
 from .contact import hertz_normal_force
+from .creep import creep_force_t
 from .predictor import Predictor
 from .rail_fit import RailStateSpace, fit_track
 from .track import make_track
@@ -426,6 +428,16 @@ class TimeDomainModel:
         self._iu = 2 * n + nr
         self._ie = self._iu + 2
         self.n_states = self._ie + 4
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        f64 = np.ascontiguousarray
+        self._rhs_args = (
+            n, self._nl, self._nv, f64(self._w2, dtype=float), f64(self._2zw, dtype=float),
+            f64(self.phi_t, dtype=float), f64(self.phi_n, dtype=float),
+            f64(self._Ar, dtype=float), f64(self._Bl, dtype=float), f64(self._Bv, dtype=float),
+            f64(self._Cl, dtype=float), f64(self._Cv, dtype=float),
+            np.array([c, s, self.hertz.delta, self.hertz.k_n, self.F0, self.N0, self.v0,
+                      self.v_x], dtype=float),
+            np.array(self.creep.kernel_args, dtype=float))
 
     def _rail_out(self, x: np.ndarray) -> Tuple[float, float]:
         """Rail (lateral y, vertical z) velocities from the rail states."""
@@ -443,40 +455,8 @@ class TimeDomainModel:
         return F, N, v_s
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """Time derivative of the state."""
-        q, p = y[self._iq], y[self._ip]
-        x = y[self._ix]
-        c, s = math.cos(self.angle), math.sin(self.angle)
-        u_wn = float(self.phi_n @ q)
-        v_wt = float(self.phi_t @ p)
-        v_wn = float(self.phi_n @ p)
-        vry, vrz = self._rail_out(x)
-        ury, urz = y[self._iu], y[self._iu + 1]
-        v_rt, v_rn = c * vry + s * vrz, -s * vry + c * vrz
-        u_rn = -s * ury + c * urz
-        d = self.hertz.delta + u_rn - u_wn
-        if d > 0.0:
-            N = float(hertz_normal_force(d, self.hertz.k_n, self.hertz.delta))
-            F = float(self.creep.force_t(self.v_x, self.v0 + v_wt - v_rt, N))
-        else:
-            N = F = 0.0
-        dF, dN = F - self.F0, N - self.N0
-        dy = np.empty_like(y)
-        dy[self._iq] = p
-        dy[self._ip] = -self._2zw * p - self._w2 * q + self.phi_t * dF + self.phi_n * dN
-        if self.rail is not None:
-            fy, fz = -(c * dF - s * dN), -(s * dF + c * dN)  # force on the rail, (y, z)
-            dx = self._Ar @ x
-            dx[:self._nl] += self._Bl * fy
-            dx[self._nl:] += self._Bv * fz
-            dy[self._ix] = dx
-        dy[self._iu], dy[self._iu + 1] = vry, vrz
-        e = self._ie
-        dy[e] = dF * (v_wt - v_rt)  # creep force work on the relative tangential motion
-        dy[e + 1] = dN * (v_wn - v_rn)
-        dy[e + 2] = float(np.sum(self._2zw * p * p))
-        dy[e + 3] = -(dF * v_rt + dN * v_rn)  # power into the rail
-        return dy
+        """Time derivative of the state (compiled: see :func:`_rhs`)."""
+        return _rhs(y, *self._rhs_args)
 
     def initial_state(self, perturbation: float = 1e-3) -> np.ndarray:
         """Steady state plus a tangential wheel velocity ``perturbation`` [m/s] at the
@@ -543,6 +523,77 @@ class TimeDomainModel:
             n_rhs=int(sol.nfev), wall_time_s=wall,
             rail_fit=self.rail.summary() if self.rail is not None else None,
             info={'max_step_s': ms, 'rtol': rtol, 'perturbation_m_s': perturbation})
+
+
+@njit(cache=True)
+def _rhs(y, n, nl, nv, w2, zw2, phi_t, phi_n, Ar, Bl, Bv, Cl, Cv, const, creep):
+    """State derivative of :class:`TimeDomainModel` (equations in the module docstring).
+
+    Layout of ``y``: q (n), p (n), rail states (nl lateral, nv vertical), rail
+    displacements u_ry, u_rz, then the energy accumulators W_fric, W_norm, D_wheel,
+    W_rail.  ``const`` = (cos, sin of the contact angle, delta0, k_n, F_t0, N0, v0, v_x);
+    ``creep`` = :attr:`.creep.CreepLaw.kernel_args`.  The contact laws are the compiled
+    ufuncs :func:`.contact.hertz_normal_force` and :func:`.creep.creep_force_t`, called
+    here with scalars: the same definitions as the frequency-domain model's.
+    """
+    c, s, delta0, k_n, F0, N0, v0, v_x = (const[0], const[1], const[2], const[3],
+                                          const[4], const[5], const[6], const[7])
+    u_wn = 0.0
+    v_wt = 0.0
+    v_wn = 0.0
+    for r in range(n):
+        u_wn += phi_n[r] * y[r]
+        v_wt += phi_t[r] * y[n + r]
+        v_wn += phi_n[r] * y[n + r]
+    x0 = 2 * n
+    nr = nl + nv
+    vry = 0.0
+    vrz = 0.0
+    for i in range(nl):
+        vry += Cl[i] * y[x0 + i]
+    for i in range(nv):
+        vrz += Cv[i] * y[x0 + nl + i]
+    iu = x0 + nr
+    v_rt = c * vry + s * vrz
+    v_rn = -s * vry + c * vrz
+    u_rn = -s * y[iu] + c * y[iu + 1]
+    d = delta0 + u_rn - u_wn
+    if d > 0.0:  # in contact: Hertz normal force, creep force at the instantaneous slip
+        N = hertz_normal_force(d, k_n, delta0)
+        F = creep_force_t(v_x, v0 + v_wt - v_rt, N, creep[0], creep[1], creep[2],
+                          creep[3], creep[4], creep[5], creep[6])
+    else:  # loss of contact: no force at all
+        N = 0.0
+        F = 0.0
+    dF = F - F0
+    dN = N - N0
+    dy = np.empty_like(y)
+    dissipation = 0.0
+    for r in range(n):
+        p = y[n + r]
+        dy[r] = p
+        dy[n + r] = -zw2[r] * p - w2[r] * y[r] + phi_t[r] * dF + phi_n[r] * dN
+        dissipation += zw2[r] * p * p
+    if nr > 0:
+        fy = -(c * dF - s * dN)  # force on the rail, (y, z)
+        fz = -(s * dF + c * dN)
+        for i in range(nr):
+            acc = 0.0
+            for j in range(nr):
+                acc += Ar[i, j] * y[x0 + j]
+            dy[x0 + i] = acc
+        for i in range(nl):
+            dy[x0 + i] += Bl[i] * fy
+        for i in range(nv):
+            dy[x0 + nl + i] += Bv[i] * fz
+    dy[iu] = vry
+    dy[iu + 1] = vrz
+    e = iu + 2
+    dy[e] = dF * (v_wt - v_rt)  # creep force work on the relative tangential motion
+    dy[e + 1] = dN * (v_wn - v_rn)
+    dy[e + 2] = dissipation
+    dy[e + 3] = -(dF * v_rt + dN * v_rn)  # power into the rail
+    return dy
 
 
 def simulate(config: Optional[SquealConfig] = None, modes: Optional[Sequence[str]] = None,

@@ -49,10 +49,34 @@ class InputState:
         self.friction_timeout = float(friction_timeout)  # s, 0 = never falls back
         self.latest: Dict[str, Optional[StoredInput]] = {KINEMATICS_TOPIC: None,
                                                          FRICTION_TOPIC: None}
+        # memo of the inputs built last: (config, stored input, result), by identity
+        self._defaults: tuple = (None, None, None)
+        self._memo: Dict[str, tuple] = {}
 
     def reset(self) -> None:
         """Forget all inputs (e.g. at cleanup)."""
         self.latest = {KINEMATICS_TOPIC: None, FRICTION_TOPIC: None}
+        self._memo = {}
+
+    def defaults(self, cfg: SquealConfig) -> Tuple[Kinematics, FrictionState]:
+        """The ``kinematics.*`` and ``friction.*`` parameters as inputs (built once per
+        configuration)."""
+        if self._defaults[0] is not cfg:
+            self._defaults = (cfg, Kinematics.from_config(cfg.kinematics),
+                              FrictionState.from_config(cfg.friction))
+        return self._defaults[1], self._defaults[2]
+
+    def _overlay(self, topic: str, cfg: SquealConfig, base, inp: Optional[StoredInput]):
+        """``base`` with the measured fields of ``inp`` (memoised: the node and the
+        validation ask for the same inputs several times per update)."""
+        if inp is None:
+            return base
+        memo = self._memo.get(topic)
+        if memo is not None and memo[0] is cfg and memo[1] is inp:
+            return memo[2]
+        value = replace(base, **inp.values)
+        self._memo[topic] = (cfg, inp, value)
+        return value
 
     def parse(self, topic: str, msg, predictor: Predictor, now_ns: int) -> StoredInput:
         """Validated :class:`StoredInput` from one JointState; ConfigError names the field.
@@ -61,13 +85,12 @@ class InputState:
         (stale), checked only once the clock runs (``now_ns`` > 0).
         """
         cfg = predictor.config
+        kin0, fr0 = self.defaults(cfg)
         if topic == KINEMATICS_TOPIC:
-            value, measured = conv.kinematics_from_joint_state(
-                msg, Kinematics.from_config(cfg.kinematics), topic)
+            value, measured = conv.kinematics_from_joint_state(msg, kin0, topic)
             predictor.check_inputs(value, self.friction(now_ns, cfg)[0])
         elif topic == FRICTION_TOPIC:
-            value, measured = conv.friction_from_joint_state(
-                msg, FrictionState.from_config(cfg.friction), topic)
+            value, measured = conv.friction_from_joint_state(msg, fr0, topic)
             predictor.check_inputs(self.kinematics(cfg), value)
         else:
             raise ValueError(f'not an input topic: {topic}')
@@ -86,17 +109,17 @@ class InputState:
 
     def kinematics(self, cfg: SquealConfig) -> Kinematics:
         """Measured kinematics over the current ``kinematics.*`` parameters."""
-        kin = self.latest[KINEMATICS_TOPIC]
-        base = Kinematics.from_config(cfg.kinematics)
-        return base if kin is None else replace(base, **kin.values)
+        return self._overlay(KINEMATICS_TOPIC, cfg, self.defaults(cfg)[0],
+                             self.latest[KINEMATICS_TOPIC])
 
     def friction(self, now_ns: int, cfg: SquealConfig) -> Tuple[FrictionState, bool]:
         """(friction state, measured?): the parameters once the estimate is too old."""
         fr = self.latest[FRICTION_TOPIC]
         limit = self.friction_timeout
+        base = self.defaults(cfg)[1]
         if fr is None or (limit > 0 and (now_ns - fr.received_ns) * 1e-9 > limit):
-            return FrictionState.from_config(cfg.friction), False
-        return replace(FrictionState.from_config(cfg.friction), **fr.values), True
+            return base, False
+        return self._overlay(FRICTION_TOPIC, cfg, base, fr), True
 
     def output_stamp_ns(self, now_ns: int) -> int:
         """Stamp of the outputs: the newest stamp of the inputs in use (else now)."""
