@@ -15,8 +15,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
-from .creep import CreepLaw
+from .creep import CreepLaw, creep_force_t
 from .roots import newton_bracketed
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
@@ -38,30 +39,56 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
 
     With ``derivative``, also dN_DF/dV [N s^2/m^2] = (dF1/dV - N_DF)/V, where
     dF1/dV = (2/pi) int_0^pi F'(v) cos^2 th dth (the integrand is continuous across the
-    piece edges, so their motion adds nothing); F' by a central difference of the same law
-    in the same vectorised call.
+    piece edges, so their motion adds nothing); F' by a central difference of the same law.
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
-    v_sat = _saturation_slip(law, normal_load)
-    # angles where v0 + V cos(th) = +v_sat, 0, -v_sat (clipped to [0, pi])
-    c = (np.array([v_sat, 0.0, -v_sat]) - v0) / V[:, None]
-    edges = np.empty((V.size, 5))  # (m, 5), non-decreasing
-    edges[:, 0] = 0.0
-    edges[:, 1:4] = np.arccos(np.minimum(np.maximum(c, -1.0), 1.0))
-    edges[:, 4] = math.pi
-    lo, hi = edges[:, :-1, None], edges[:, 1:, None]
-    half = 0.5 * (hi - lo)
-    th = 0.5 * (hi + lo) + half * _GL_X  # (m, 4, n)
-    cos_th = np.cos(th)
-    v = v0 + V[:, None, None] * cos_th
-    wc = (2.0 / math.pi) * half * _GL_W * cos_th
-    if not derivative:
-        return np.sum(wc * law.force_t(v_x, v, normal_load), axis=(1, 2)) / V
     h = 1e-6 * max(abs(v0), 1e-3)
-    F, Fp, Fm = law.force_t(v_x, np.stack([v, v + h, v - h]), normal_load)
-    N = np.sum(wc * F, axis=(1, 2)) / V
-    dF1 = np.sum(wc * cos_th * (Fp - Fm), axis=(1, 2)) / (2.0 * h)
-    return N, (dF1 - N) / V
+    N, dN = _describing_function(V, float(v_x), float(v0), float(normal_load),
+                                 _saturation_slip(law, normal_load),
+                                 np.array(law.kernel_args, dtype=float), _GL_X, _GL_W,
+                                 derivative, h)
+    return (N, dN) if derivative else N
+
+
+@njit(cache=True)
+def _describing_function(V, v_x, v0, normal_load, v_sat, creep, nodes, weights, derivative,
+                         h):
+    """Compiled quadrature of :func:`describing_function` (same pieces and nodes); the
+    creep force is :func:`.creep.creep_force_t` with ``creep`` = CreepLaw.kernel_args."""
+    n_out = V.size
+    N = np.empty(n_out)
+    dN = np.zeros(n_out)
+    edges = np.empty(5)
+    a0, a1, a2, a3, a4, a5, a6 = creep[0], creep[1], creep[2], creep[3], creep[4], \
+        creep[5], creep[6]
+    for i in range(n_out):
+        Vi = V[i]
+        # angles where v0 + V cos(th) = +v_sat, 0, -v_sat (clipped to [0, pi])
+        edges[0] = 0.0
+        edges[1] = math.acos(min(max((v_sat - v0) / Vi, -1.0), 1.0))
+        edges[2] = math.acos(min(max(-v0 / Vi, -1.0), 1.0))
+        edges[3] = math.acos(min(max((-v_sat - v0) / Vi, -1.0), 1.0))
+        edges[4] = math.pi
+        F1 = 0.0
+        dF1 = 0.0
+        for p in range(4):
+            half = 0.5 * (edges[p + 1] - edges[p])
+            if half <= 0.0:
+                continue
+            mid = 0.5 * (edges[p + 1] + edges[p])
+            for k in range(nodes.size):
+                ct = math.cos(mid + half * nodes[k])
+                v = v0 + Vi * ct
+                w = half * weights[k] * ct
+                F1 += w * creep_force_t(v_x, v, normal_load, a0, a1, a2, a3, a4, a5, a6)
+                if derivative:
+                    dF1 += w * ct * (
+                        creep_force_t(v_x, v + h, normal_load, a0, a1, a2, a3, a4, a5, a6)
+                        - creep_force_t(v_x, v - h, normal_load, a0, a1, a2, a3, a4, a5, a6))
+        N[i] = (2.0 / math.pi) * F1 / Vi
+        if derivative:
+            dN[i] = ((2.0 / math.pi) * dF1 / (2.0 * h) - N[i]) / Vi
+    return N, dN
 
 
 # short table of the usual falling branch: from the peak of N_DF, where the slip minimum
