@@ -1,7 +1,7 @@
 """Throughput of offline validation and of the replay node (issue 5).
 
     .venv/bin/python benchmarks/bench_replay_validate.py [--bag bags/benchmark_curve]
-                                                         [--repeat 3] [--rate 100]
+                                                         [--repeat 7] [--rate 100]
 
 * validation: ``squeal_ros.validation.validate_bag`` over the bag (rosbags read, rclpy
   deserialization, the node's conversions and input rules, one prediction per input
@@ -12,10 +12,10 @@
   duration / rate, and the largest lateness of a message against its schedule; then the
   highest rate the node sustains (rate 1e4: effectively as fast as possible).
 
-Target: >= 2000 validation updates/s.  The predictor itself takes ~3-4 ms per update while
-squeal is predicted (four unstable frequencies with limit cycles and radiation), so the
-target is out of reach for this bag whatever the validation overhead is; the script
-prints both figures so the bottleneck is visible.
+Target: >= 2000 validation updates/s on one core (run it under ``taskset -c 1``).  The
+figure is the median over ``--repeat`` runs of the whole bag (the best run is printed as
+well: on a shared host single runs vary by up to 40 %).  Half of the bag's updates predict
+squeal (four limit cycles each); those cost about 20x a quiet update.
 """
 
 from __future__ import annotations
@@ -68,16 +68,21 @@ def bench_validation(bag: Path, repeat: int) -> None:
         r = emu.feed('kinematics' if topic == val.KINEMATICS_TOPIC else 'friction', m, 0)
         inputs.append((r.prediction.kinematics, r.prediction.friction))
     pred = emu.predictor
-    t0 = time.perf_counter()
-    for k, f in inputs:
-        pred.predict(k, f)
-    bare = time.perf_counter() - t0
+    bares = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for k, f in inputs:
+            pred.predict(k, f)
+        bares.append(time.perf_counter() - t0)
+    bare = statistics.median(bares)
     squeal = sum(1 for r in res.records if r.prediction.squeal)
-    print(f'  predictor alone: {len(inputs) / bare:.0f} updates/s ({bare / len(inputs) * 1e3:.2f} '
+    print(f'  predictor alone (median of {repeat}): {len(inputs) / bare:.0f} updates/s ({bare / len(inputs) * 1e3:.2f} '
           f'ms/update; {squeal}/{len(inputs)} updates predict squeal)')
     print(f'  read + deserialize alone: {len(msgs) / read:.0f} messages/s')
-    verdict = 'met' if statistics.median(rates) >= 2000 else \
-        'NOT met: the predictor alone is slower than 2000/s on this bag'
+    med = statistics.median(rates)
+    print(f'  validation overhead beyond the model (read, decode, input rules, records): '
+          f'{(1 / med - bare / len(inputs)) * 1e6:.0f} us/update')
+    verdict = 'met' if med >= 2000 else 'NOT met'
     print(f'  target >= 2000 updates/s: {verdict}')
 
 
@@ -133,7 +138,7 @@ def bench_replay(bag: Path, rate: float) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--bag', type=Path, default=ROOT / 'bags' / 'benchmark_curve')
-    ap.add_argument('--repeat', type=int, default=3)
+    ap.add_argument('--repeat', type=int, default=7)
     ap.add_argument('--rate', type=float, default=100.0)
     args = ap.parse_args()
     bench_validation(args.bag, args.repeat)

@@ -214,7 +214,7 @@ def test_toy_model_table_9_6():
     G = loop(2000.0)
     wc, reg, _ = find_crossings(w, G(1j * w), G)
     assert np.allclose(wc / (2 * math.pi), [722, 1803], atol=1.5)
-    roots, _ = complex_roots(lambda s, idx: G(s), wc, 2 * math.pi * 20)
+    roots, _, _ = complex_roots(lambda s, idx: G(s), wc, 2 * math.pi * 20)
     assert np.allclose(roots.imag / (2 * math.pi), [653.8, 1817.2], atol=0.1)
     assert np.allclose(roots.real, [93.1, 45.5], atol=0.2)
     G = loop(50.0)

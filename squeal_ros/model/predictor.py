@@ -36,6 +36,14 @@ from .wheel import WheelModes, WheelModesError, load_wheel_modes, rotate_shapes
 
 TWO_PI = 2.0 * math.pi
 
+# the numeric fields of Instability, in the order _limit_cycles fills them
+_INSTABILITY_VALUES = (
+    'frequency_hz', 'root_frequency_hz', 'growth_rate_per_s', 'limit_cycle_frequency_hz',
+    'loop_gain', 'slip_amplitude_m_s', 'amplitude_m_s', 'amplitude_pp_m_s',
+    'normal_amplitude_m_s', 'tangential_force_n', 'normal_force_n', 'sound_power_w',
+    'sound_power_level_db', 'sound_power_level_dba', 'radiation_efficiency')
+assert tuple(f.name for f in dataclasses.fields(Instability))[3:] == _INSTABILITY_VALUES
+
 
 def _input_checks(cls, group: str) -> tuple:
     """(field, parameter name, fast range predicate) for each field of an input class."""
@@ -156,7 +164,8 @@ class Predictor:
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._checked: Optional[tuple] = None  # last (kinematics, friction) that passed
-        self._last_roots: dict = {}  # mode index -> root s [1/s] of the last prediction
+        # mode index -> (root s [1/s], c [N s/m], d(1 - G)/ds) of its last prediction
+        self._last_roots: dict = {}
         self._shear_modulus = cfg.contact.youngs_modulus / (
             2.0 * (1.0 + cfg.contact.poisson_ratio))
         self._set_radiation()
@@ -396,21 +405,28 @@ class Predictor:
             at_c.A - phi_r * phi_r * at_c.H[imode, np.arange(wc.size)]
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode], phi_r,
                                   lin.c, residual)
-        # continuation: the root each mode had at an earlier update is a candidate start
-        # too (whichever start wins, the converged roots agree to the solver tolerance)
-        previous = np.array([self._last_roots.get(r, np.nan) for r in imode.tolist()],
-                            dtype=complex)
+        # continuation: the root each mode had at an earlier update, moved along the
+        # tangent of the root path when only c changed its value (no coupling: the root
+        # solves c Ytt(s) = 1, so ds = (1 - c_p/c) / f'(s_p) with f = 1 - c_p Ytt), is a
+        # candidate start too; whichever start wins, the roots agree to the solver tolerance
+        previous = np.full(wc.size, np.nan + 0j)
+        for k, r in enumerate(imode.tolist()):
+            last = self._last_roots.get(r)
+            if last is not None:
+                z, c_p, slope = last
+                previous[k] = z if st.coupled or not slope else z + (1.0 - c_p / lin.c) / slope
         taylor = at_c.taylor
 
         def G_near(s, idx):
             # rail continued by its Taylor polynomial about the crossing each point belongs to
             return G_at(s, self.system.rail_from_taylor(taylor[:, idx], s, wc[idx]))
 
-        roots, n_spur = complex_roots(G_near, wc,
-                                      TWO_PI * self.config.solver.min_frequency * 0.5,
-                                      (start, previous))
-        self._last_roots.update((r, z) for r, z in zip(imode.tolist(), roots.tolist())
-                                if z == z)
+        roots, n_spur, slopes = complex_roots(G_near, wc,
+                                              TWO_PI * self.config.solver.min_frequency * 0.5,
+                                              (start, previous))
+        self._last_roots.update((r, (z, lin.c, d)) for r, z, d in
+                                zip(imode.tolist(), roots.tolist(), slopes.tolist())
+                                if z == z and d == d)
         return roots, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,
@@ -472,28 +488,19 @@ class Predictor:
                                         rad.air_density, rad.speed_of_sound), axis=0)
         lw = power_level_db(power)
         lwa = lw + a_weighting_db(f_lc)
-        # one array per field (NaN where no limit cycle exists), then plain floats
-        ok = np.isfinite(V)
-        nan = np.nan
-
-        def masked(x):
-            return np.where(ok, x, nan).tolist()
-
-        cols = dict(
-            frequency_hz=(wc / TWO_PI).tolist(), root_frequency_hz=(roots.imag / TWO_PI).tolist(),
-            growth_rate_per_s=roots.real.tolist(), limit_cycle_frequency_hz=f_lc.tolist(),
-            loop_gain=np.asarray(reg, dtype=float).tolist(), slip_amplitude_m_s=V.tolist(),
-            amplitude_m_s=masked(np.abs(v_t)), amplitude_pp_m_s=masked(2 * np.abs(v_t)),
-            normal_amplitude_m_s=masked(np.abs(v_n)), tangential_force_n=masked(np.abs(Ft)),
-            normal_force_n=masked(np.abs(Fn)), sound_power_w=masked(power),
-            sound_power_level_db=masked(lw), sound_power_level_dba=masked(lwa),
-            radiation_efficiency=masked(sigma[imode, np.arange(wc.size)]))
+        # one row per field of Instability after its mode fields (_INSTABILITY_VALUES; NaN
+        # where no limit cycle exists), then plain floats
+        always = np.stack([wc / TWO_PI, roots.imag / TWO_PI, roots.real, f_lc,
+                           np.asarray(reg, dtype=float), V])
+        abs_vt = np.abs(v_t)
+        cycle = np.stack([abs_vt, 2.0 * abs_vt, np.abs(v_n), np.abs(Ft), np.abs(Fn), power,
+                          lw, lwa, sigma[imode, np.arange(wc.size)]])
+        rows = np.concatenate([always, np.where(np.isfinite(V), cycle, np.nan)]).T.tolist()
         out = []
         for k in np.argsort(wc).tolist():
             r = int(imode[k])
-            out.append(Instability(mode=self.modes.labels[r], family=self.modes.family[r],
-                                   nodal_diameters=int(self.modes.nodal_diameters[r]),
-                                   **{name: col[k] for name, col in cols.items()}))
+            out.append(Instability(self.modes.labels[r], self.modes.family[r],
+                                   int(self.modes.nodal_diameters[r]), *rows[k]))
         return tuple(out)
 
     # -- curves for plotting --------------------------------------------------------------

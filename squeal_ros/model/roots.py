@@ -89,7 +89,8 @@ def newton_bracketed(fdf: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, n
 
 def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
                    rtol: float = 1e-6,
-                   max_iter: int = 40, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
+                   max_iter: int = 40, step: float = 1e-7
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Newton's method for analytic f in the complex plane, vectorised over the problems.
 
     ``z0`` has one starting point per problem, shape (k,), or several candidates per
@@ -99,7 +100,7 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
     The derivative is a central difference with relative step ``step``.  A point has
     converged when its Newton step is below ``rtol`` |z|; the step is then applied
     (quadratic convergence: the remaining error is far below the step).  Returns the
-    roots and a boolean array saying which converged.
+    roots, a boolean array saying which converged and f'(z) at the last iterate.
     """
     z0 = np.array(z0, dtype=complex)
     k = z0.shape[-1]
@@ -110,6 +111,7 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
     owner = np.tile(np.arange(k), m)
     first = True
     conv = np.zeros(k, dtype=bool)
+    slope = np.full(z.size, np.nan + 0j)
     idx = np.arange(z.size)
     for _ in range(max_iter):
         if idx.size == 0:
@@ -126,13 +128,14 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
         lim = 0.2 * scale
         dz = np.where(adz > lim, dz * (lim / np.maximum(adz, 1e-300)), dz)
         z[idx] = zi - dz
+        slope[idx] = d
         ok = adz <= rtol * scale
         if first and m > 1:  # keep, per problem, the candidate with the smallest |f|
             res = np.where(usable.ravel() & np.isfinite(both[:n]), np.abs(both[:n]), np.inf)
             best = np.argmin(res.reshape(m, k), axis=0)
             keep = best * k + np.arange(k)
-            z, ok, idx = z[keep], ok[keep], np.arange(k)
+            z, slope, ok, idx = z[keep], slope[keep], ok[keep], np.arange(k)
         first = False
         conv[idx[ok]] = True
         idx = idx[~ok]
-    return z, conv
+    return z, conv, slope

@@ -83,7 +83,7 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
 
 def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
                   min_omega: float, starts: Sequence[np.ndarray] = ()
-                  ) -> tuple[np.ndarray, int]:
+                  ) -> tuple[np.ndarray, int, np.ndarray]:
     """Roots of 1 - G(s) = 0 by vectorised Newton, one per crossing omega_c.
 
     ``G_near(s, idx)`` evaluates the loop for points belonging to crossing ``idx`` (its
@@ -92,15 +92,16 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
     continues from the one with the smallest |1 - G| after the first step.
 
     A root that does not converge, or converges to a non-oscillating root (|Im s| below
-    ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.
+    ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.  Also
+    returns the number of spurious roots and -dG/ds at each root (for continuation).
     """
     if omega_c.size == 0:
-        return np.zeros(0, dtype=complex), 0
+        return np.zeros(0, dtype=complex), 0, np.zeros(0, dtype=complex)
     cand = np.stack([1j * omega_c, *[np.asarray(s, dtype=complex) for s in starts]])
-    z, conv = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), cand)
+    z, conv, slope = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), cand)
     spurious = conv & (np.abs(z.imag) < min_omega)
     ok = conv & ~spurious
-    return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious))
+    return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious)), slope
 
 
 def single_mode_roots(omega_r: np.ndarray, zeta_r: np.ndarray, phi_t: np.ndarray,
