@@ -161,3 +161,17 @@ def test_cli_rejects_unknown_mode(capsys):
         simulate_main(['--modes', 'XX9', '--duration', '0.01'])
     assert exc.value.code == 2
     assert 'XX9' in capsys.readouterr().err
+
+
+def test_lsoda_agrees_with_rk45(capsys):
+    # the faster integrator of --method LSODA: same stationary cycle, energy closed
+    args = ['--set', 'track.model=rigid', '--modes', MODE, '--duration', '0.1', '--json']
+    runs = {}
+    for method in ('RK45', 'LSODA'):
+        assert simulate_main(args + ['--method', method]) == 0
+        runs[method] = json.loads(capsys.readouterr().out)
+    a, b = runs['RK45'], runs['LSODA']
+    assert b['method'] == 'LSODA' and b['dominant_mode'] == a['dominant_mode'] == MODE
+    assert b['stationary_velocity_0pk_m_s'] == pytest.approx(a['stationary_velocity_0pk_m_s'],
+                                                             rel=2e-3)
+    assert b['energy']['imbalance'] < 0.01

@@ -54,6 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help='initial tangential wheel velocity at the contact [m/s] '
                          '(default 1e-3)')
     ap.add_argument('--rtol', type=float, default=1e-6, help='relative tolerance (1e-6)')
+    ap.add_argument('--method', choices=('RK45', 'DOP853', 'LSODA'), default='RK45',
+                    help='scipy solve_ivp method (default RK45; LSODA is about 2x faster on '
+                    'the continuous track, see docs/time_domain.md)')
     ap.add_argument('--transient', type=_window, default=None, metavar='T0,T1',
                     help='transient spectrum window [s] (default: first third)')
     ap.add_argument('--stationary', type=_window, default=None, metavar='T0,T1',
@@ -68,7 +71,8 @@ def format_table(s: dict) -> str:
     """Human-readable summary."""
     lines = [f'modes {",".join(s["modes"])}, track {s["track_model"]}, '
              f'{s["duration_s"]:.3f} s simulated in {s["wall_time_s"]:.2f} s '
-             f'({s["steps"]} steps, {s["rhs_evaluations"]} RHS evaluations, {s["method"]})',
+             f'({s["steps"] if s["steps"] >= 0 else "n/a"} steps, '
+             f'{s["rhs_evaluations"]} RHS evaluations, {s["method"]})',
              f'steady slip {s["steady_slip_m_s"]:.4f} m/s, steady creep force '
              f'{s["steady_force_n"]:.1f} N']
     for name, key, win in (('transient', 'transient_components', 'transient_window_s'),
@@ -156,7 +160,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         labels = [m.strip() for m in args.modes.split(',') if m.strip()]
         model = TimeDomainModel(cfg, labels or None)
         res = model.simulate(args.duration, sample_rate=args.sample_rate,
-                             perturbation=args.perturbation, rtol=args.rtol)
+                             perturbation=args.perturbation, rtol=args.rtol,
+                             method=args.method)
     except ConfigError as exc:
         fail(str(exc))
     except (WheelModesError, ValueError, RuntimeError) as exc:
