@@ -91,3 +91,16 @@ def test_constant_friction_saturated_has_no_velocity_dependence():
     law = creep_law(ConstantFriction(0.3))
     lin = linearise(law, 0.0, V * 0.04, N0)
     assert abs(lin.c) < 1e-6 and lin.mu_N == pytest.approx(0.3)
+
+
+def test_vanishing_friction_gives_no_force_and_a_stable_prediction():
+    # lambda = 0 with a steep decay: mu underflows to 0 at the steady slip; the law gives no
+    # force (no division by zero), the linearisation is saturated, the prediction stable
+    from squeal_ros.config import SquealConfig, with_values
+    from squeal_ros.model import Predictor
+    law = creep_law(FallingFriction(0.3, 0.0, 1e4))
+    assert float(law.force_t(0.0, 0.2, N0)) == 0.0
+    assert float(law.force_t(0.0, 0.2, 0.0)) == 0.0  # no normal force
+    cfg = with_values(SquealConfig(), {'friction.dynamic_ratio': 0.0, 'friction.decay': 1e4})
+    p = Predictor(cfg).predict()
+    assert not p.squeal and p.linearisation.saturation == math.inf

@@ -44,12 +44,15 @@ def creep_force_t(v_x, v_t, normal_force, rolling_speed, k_x, k_y, f_spin, mu_s,
     mu(|v|) N with the friction law of :func:`.friction.friction_coefficient`.
 
     ``v_x``, ``v_t``: longitudinal and lateral slip velocities [m/s]; creepages are slip
-    velocities over ``rolling_speed`` [m/s].
+    velocities over ``rolling_speed`` [m/s].  Zero when mu N <= 0.
     """
+    limit = friction_coefficient(math.hypot(v_x, v_t), mu_s, dynamic_ratio, decay) \
+        * normal_force
+    if limit <= 0.0:  # no normal force, or friction fallen to zero: no creep force
+        return 0.0
     fx = k_x * v_x / rolling_speed
     fy = k_y * v_t / rolling_speed + f_spin
-    mu = friction_coefficient(math.hypot(v_x, v_t), mu_s, dynamic_ratio, decay)
-    return -she_ratio(math.hypot(fx, fy) / (mu * normal_force)) * fy
+    return -she_ratio(math.hypot(fx, fy) / limit) * fy
 
 
 @dataclass(frozen=True)
@@ -146,7 +149,9 @@ def linearise(law: CreepLaw, v_x: float, v_t: float, normal_load: float) -> Line
     fx = law.gab * law.c11 * v_x / V
     fy = law.gab * law.c22 * v_t / V + law.gab15 * law.c23 * law.spin
     mu0 = float(law.friction.mu(vs))
-    sat = math.hypot(fx, fy) / (mu0 * normal_load)
+    # a friction coefficient that has fallen to zero (lambda = 0, large kappa |v|) saturates
+    # everything: no creep force, nothing to linearise around
+    sat = math.hypot(fx, fy) / (mu0 * normal_load) if mu0 > 0.0 else math.inf
     return Linearisation(c=float(c), mu_N=float(mu_n), s0=s0, v0=float(v_t), v_x=float(v_x),
                          mu0=mu0, dmu0=float(law.friction.dmu(vs)), saturation=float(sat),
                          steady_force=float(f[0]))
