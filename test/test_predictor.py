@@ -99,3 +99,42 @@ def test_fast_input_checks_agree_with_coerce():
                 assert legal, (name, v)
             elif isinstance(v, float) and legal:
                 raise AssertionError(f'{name}: fast check refuses the legal float {v!r}')
+
+
+def test_continuation_along_a_random_run_matches_fresh_solves():
+    # a run of small steps and jumps, contacts centred and off centre (coupled), both
+    # friction laws: with the previous roots as guesses the roots are those of a solve
+    # without history, and every root grows and lies near its crossing
+    import math
+    import random
+    p, fresh = Predictor(), Predictor()
+    rng = random.Random(2)
+    k, f = p.default_kinematics(), p.default_friction()
+    squeal = 0
+    for _ in range(250):
+        if rng.random() < 0.3:
+            k = dataclasses.replace(
+                k, rolling_speed=rng.uniform(1.0, 15.0), angle_of_attack=rng.uniform(-0.06, 0.06),
+                normal_load=rng.choice([30e3, 50e3]),
+                lateral_contact_position=rng.choice([0.0, 0.0, 0.01]))
+            f = FrictionState(rng.choice(['falling', 'constant']), rng.uniform(0.2, 0.45),
+                              rng.uniform(0.3, 0.9), rng.choice([0.0, 5.0, 20.0]))
+        else:
+            k = dataclasses.replace(k, rolling_speed=k.rolling_speed * rng.uniform(0.97, 1.03),
+                                    angle_of_attack=k.angle_of_attack + rng.uniform(-2e-3, 2e-3))
+            f = dataclasses.replace(f, static_coefficient=f.static_coefficient
+                                    + rng.uniform(-0.01, 0.01))
+        a = p.predict(k, f)
+        fresh._last_roots = None
+        b = fresh.predict(k, f)
+        assert [u.mode for u in a.unstable] == [u.mode for u in b.unstable]
+        for u, w in zip(a.unstable, b.unstable):
+            if math.isnan(w.growth_rate_per_s):
+                assert math.isnan(u.growth_rate_per_s)
+                continue
+            assert u.growth_rate_per_s == pytest.approx(w.growth_rate_per_s, rel=1e-6, abs=1e-6)
+            assert u.root_frequency_hz == pytest.approx(w.root_frequency_hz, rel=1e-9)
+            assert u.growth_rate_per_s > 0
+            assert abs(u.root_frequency_hz - u.frequency_hz) < 0.5 * u.frequency_hz
+        squeal += a.squeal
+    assert 50 < squeal < 240  # the run visits stable and unstable states

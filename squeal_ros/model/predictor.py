@@ -164,8 +164,9 @@ class Predictor:
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._checked: Optional[tuple] = None  # last (kinematics, friction) that passed
-        # mode index -> (root s [1/s], c [N s/m], d(1 - G)/ds) of its last prediction
-        self._last_roots: dict = {}
+        # (contact state, crossings [rad/s], roots s [1/s], c [N s/m], s0 mu_N [-],
+        # d(1 - G)/ds) of the last prediction with crossings, for continuation
+        self._last_roots: Optional[tuple] = None
         self._shear_modulus = cfg.contact.youngs_modulus / (
             2.0 * (1.0 + cfg.contact.poisson_ratio))
         self._set_radiation()
@@ -199,7 +200,7 @@ class Predictor:
             new.__dict__.update(self.__dict__)
             new.config = config
             new._checked = None
-            new._last_roots = {}
+            new._last_roots = None
             # contact states depend on the wheel geometry and the contact constants only
             keep = config.wheel == old.wheel and config.contact == old.contact
             new._contacts = self._contacts if keep else OrderedDict()
@@ -405,16 +406,25 @@ class Predictor:
             at_c.A - phi_r * phi_r * at_c.H[imode, np.arange(wc.size)]
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode], phi_r,
                                   lin.c, residual)
-        # continuation: the root each mode had at an earlier update, moved along the
-        # tangent of the root path when only c changed its value (no coupling: the root
-        # solves c Ytt(s) = 1, so ds = (1 - c_p/c) / f'(s_p) with f = 1 - c_p Ytt), is a
-        # candidate start too; whichever start wins, the roots agree to the solver tolerance
+        # continuation along a path: when the previous update had the same contact state
+        # and a loop within 10 % (c and s0 mu_N), the root of its nearest crossing (within
+        # 2 %), moved along the tangent of the root path (no coupling: the root solves
+        # c Ytt(s) = 1, so ds = (1 - c_p/c) / f'(s_p) with f = 1 - c_p Ytt), is a guess;
+        # complex_roots keeps what it leads to only if it stays near it.  After a jump
+        # the roots are found afresh.
         previous = np.full(wc.size, np.nan + 0j)
-        for k, r in enumerate(imode.tolist()):
-            last = self._last_roots.get(r)
-            if last is not None:
-                z, c_p, slope = last
-                previous[k] = z if st.coupled or not slope else z + (1.0 - c_p / lin.c) / slope
+        last = self._last_roots
+        kB = lin.s0 * lin.mu_N
+        if last is not None and last[0] is st and last[1].size and \
+                abs(lin.c - last[3]) <= 0.1 * abs(last[3]) and \
+                abs(kB - last[4]) <= 0.1 * abs(last[4]):
+            _, w_p, z_p, c_p, _, slope_p = last
+            j = np.abs(wc[:, None] - w_p[None, :]).argmin(axis=1)
+            near = np.abs(w_p[j] - wc) <= 0.02 * wc
+            guess = z_p[j]
+            if not st.coupled and lin.c != 0.0 and np.all(slope_p[j] != 0):
+                guess = guess + (1.0 - c_p / lin.c) / slope_p[j]
+            previous = np.where(near, guess, previous)
         taylor = at_c.taylor
 
         def G_near(s, idx):
@@ -423,10 +433,9 @@ class Predictor:
 
         roots, n_spur, slopes = complex_roots(G_near, wc,
                                               TWO_PI * self.config.solver.min_frequency * 0.5,
-                                              (start, previous))
-        self._last_roots.update((r, (z, lin.c, d)) for r, z, d in
-                                zip(imode.tolist(), roots.tolist(), slopes.tolist())
-                                if z == z and d == d)
+                                              (start,), guesses=previous)
+        found = np.isfinite(roots) & np.isfinite(slopes)
+        self._last_roots = (st, wc[found], roots[found], lin.c, kB, slopes[found])
         return roots, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,

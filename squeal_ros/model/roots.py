@@ -90,7 +90,7 @@ def newton_bracketed(fdf: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, n
 def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.ndarray,
                    rtol: float = 1e-6,
                    max_iter: int = 40, step: float = 1e-7
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Newton's method for analytic f in the complex plane, vectorised over the problems.
 
     ``z0`` has one starting point per problem, shape (k,), or several candidates per
@@ -100,7 +100,8 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
     The derivative is a central difference with relative step ``step``.  A point has
     converged when its Newton step is below ``rtol`` |z|; the step is then applied
     (quadratic convergence: the remaining error is far below the step).  Returns the
-    roots, a boolean array saying which converged and f'(z) at the last iterate.
+    roots, a boolean array saying which converged, f'(z) at the last iterate and the index
+    of the candidate each problem continued from.
     """
     z0 = np.array(z0, dtype=complex)
     k = z0.shape[-1]
@@ -110,6 +111,7 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
     z = np.where(usable, cand, cand[0]).ravel()  # the first candidate must be finite
     owner = np.tile(np.arange(k), m)
     first = True
+    choice = np.zeros(k, dtype=int)
     conv = np.zeros(k, dtype=bool)
     slope = np.full(z.size, np.nan + 0j)
     idx = np.arange(z.size)
@@ -132,10 +134,10 @@ def newton_complex(f: Callable[[np.ndarray, np.ndarray], np.ndarray], z0: np.nda
         ok = adz <= rtol * scale
         if first and m > 1:  # keep, per problem, the candidate with the smallest |f|
             res = np.where(usable.ravel() & np.isfinite(both[:n]), np.abs(both[:n]), np.inf)
-            best = np.argmin(res.reshape(m, k), axis=0)
-            keep = best * k + np.arange(k)
+            choice = np.argmin(res.reshape(m, k), axis=0)
+            keep = choice * k + np.arange(k)
             z, slope, ok, idx = z[keep], slope[keep], ok[keep], np.arange(k)
         first = False
         conv[idx[ok]] = True
         idx = idx[~ok]
-    return z, conv, slope
+    return z, conv, slope, choice

@@ -82,7 +82,9 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
 
 
 def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
-                  min_omega: float, starts: Sequence[np.ndarray] = ()
+                  min_omega: float, starts: Sequence[np.ndarray] = (),
+                  guesses: np.ndarray | None = None, max_move: float = 0.05,
+                  max_distance: float = 0.5, growth_slack: float = 0.01
                   ) -> tuple[np.ndarray, int, np.ndarray]:
     """Roots of 1 - G(s) = 0 by vectorised Newton, one per crossing omega_c.
 
@@ -91,17 +93,56 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
     s = i omega_c and each array of ``starts`` (NaN: no candidate); per crossing, Newton
     continues from the one with the smallest |1 - G| after the first step.
 
-    A root that does not converge, or converges to a non-oscillating root (|Im s| below
-    ``min_omega``, e.g. the spurious contact root s ~ k_t/c), is returned as NaN.  Also
-    returns the number of spurious roots and -dG/ds at each root (for continuation).
+    A root belongs to its crossing if it oscillates (Im s >= ``min_omega``), grows (the
+    crossing is unstable: Re s > -``growth_slack`` omega_c, the slack covering the rail's
+    Taylor continuation off the axis) and lies within ``max_distance`` omega_c of
+    i omega_c: Newton can wander off, to a stable root nearby or towards the spurious
+    contact root s ~ k_t/c of physics.md 4.4.  A crossing whose root fails this is solved
+    again from each candidate alone; if none gives a root of its own, it gets NaN and
+    counts as a dropped (spurious) root.
+
+    ``guesses`` (NaN: none) are continuation starts, e.g. the roots of a previous update.
+    They join the candidates, but a root reached from a guess is kept only if it also lies
+    within ``max_move`` |guess| of it; otherwise the crossing is solved again without the
+    guess.
+
+    Returns the roots, the number of dropped roots and d(1 - G)/ds at each root (for
+    continuation).
     """
     if omega_c.size == 0:
         return np.zeros(0, dtype=complex), 0, np.zeros(0, dtype=complex)
     cand = np.stack([1j * omega_c, *[np.asarray(s, dtype=complex) for s in starts]])
-    z, conv, slope = newton_complex(lambda s, idx: 1.0 - G_near(s, idx), cand)
-    spurious = conv & (np.abs(z.imag) < min_omega)
-    ok = conv & ~spurious
-    return np.where(ok, z, np.nan + 1j * np.nan), int(np.count_nonzero(spurious)), slope
+
+    def solve(candidates, which):
+        return newton_complex(lambda s, idx: 1.0 - G_near(s, which[idx]), candidates)
+
+    def own(z, conv, which):  # a converged, growing root that belongs to its crossing
+        w = omega_c[which]
+        return conv & (z.imag >= min_omega) & (z.real > -growth_slack * w) & \
+            (np.abs(z - 1j * w) <= max_distance * w)
+
+    every = np.arange(omega_c.size)
+    if guesses is None or not np.isfinite(guesses).any():
+        z, conv, slope, _ = solve(cand, every)
+        good = own(z, conv, every)
+    else:
+        guesses = np.asarray(guesses, dtype=complex)
+        z, conv, slope, choice = solve(np.concatenate([cand, guesses[None, :]]), every)
+        from_guess = choice == cand.shape[0]
+        near = np.abs(z - np.where(from_guess, guesses, 0.0)) <= max_move * np.abs(guesses)
+        good = own(z, conv, every) & (~from_guess | near)
+        if not good.all():
+            r = np.flatnonzero(~good)
+            z[r], conv[r], slope[r], _ = solve(cand[:, r], r)
+            good[r] = own(z[r], conv[r], r)
+    for start in cand:  # the rare crossings still without a root: each start alone
+        if good.all():
+            break
+        r = np.flatnonzero(~good)
+        zr, cr, sr, _ = solve(start[r], r)
+        fixed = own(zr, cr, r)
+        z[r[fixed]], slope[r[fixed]], good[r[fixed]] = zr[fixed], sr[fixed], True
+    return np.where(good, z, np.nan + 1j * np.nan), int(np.count_nonzero(~good)), slope
 
 
 def single_mode_roots(omega_r: np.ndarray, zeta_r: np.ndarray, phi_t: np.ndarray,
