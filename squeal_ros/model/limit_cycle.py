@@ -98,8 +98,9 @@ _U_SHORT_TAIL = np.array([1.003, 1.01, 1.03, 1.1])
 
 
 def _saturation_slip(law: CreepLaw, normal_load: float) -> float:
-    """Slip velocity [m/s] where the SHE law saturates at zero slip friction: 3 mu(0) N V/K."""
-    return (3.0 * float(law.friction.mu(0.0)) * normal_load * law.rolling_speed
+    """Slip velocity [m/s] where the SHE law saturates at zero slip friction: 3 mu(0) N V/K
+    (mu(0) is the static coefficient of either friction law)."""
+    return (3.0 * law.friction.static_coefficient * normal_load * law.rolling_speed
             / law.lateral_creep_coefficient)
 
 
