@@ -104,3 +104,11 @@ def test_vanishing_friction_gives_no_force_and_a_stable_prediction():
     cfg = with_values(SquealConfig(), {'friction.dynamic_ratio': 0.0, 'friction.decay': 1e4})
     p = Predictor(cfg).predict()
     assert not p.squeal and p.linearisation.saturation == math.inf
+
+
+def test_compiled_kernels_cache_where_possible(tmp_path, monkeypatch):
+    from squeal_ros.model import _jit
+    assert _jit._writable(tmp_path / 'not' / 'yet')  # judged by the nearest existing parent
+    assert _jit.CACHE  # the source tree of this checkout is writable
+    monkeypatch.setenv('NUMBA_CACHE_DIR', str(tmp_path))
+    assert _jit._cache_possible()

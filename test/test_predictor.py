@@ -116,7 +116,8 @@ def test_continuation_along_a_random_run_matches_fresh_solves():
             k = dataclasses.replace(
                 k, rolling_speed=rng.uniform(1.0, 15.0), angle_of_attack=rng.uniform(-0.06, 0.06),
                 normal_load=rng.choice([30e3, 50e3]),
-                lateral_contact_position=rng.choice([0.0, 0.0, 0.01]))
+                lateral_contact_position=rng.choice([0.0, 0.0, 0.01]),
+                contact_angle=rng.choice([0.0, 0.0, 0.3]))
             f = FrictionState(rng.choice(['falling', 'constant']), rng.uniform(0.2, 0.45),
                               rng.uniform(0.3, 0.9), rng.choice([0.0, 5.0, 20.0]))
         else:
@@ -138,3 +139,29 @@ def test_continuation_along_a_random_run_matches_fresh_solves():
             assert abs(u.root_frequency_hz - u.frequency_hz) < 0.5 * u.frequency_hz
         squeal += a.squeal
     assert 50 < squeal < 240  # the run visits stable and unstable states
+
+
+def test_strongly_growing_root_is_kept():
+    # slow, heavily loaded, low friction on rigid track: 0L1 grows at ~775 1/s, its root
+    # far from i w_c (|s - i w_c| = 0.76 w_c) but near the single-mode estimate
+    import math
+    cfg = with_values(SquealConfig(), {'track.model': 'rigid'})
+    p = Predictor(cfg)
+    k = dataclasses.replace(p.default_kinematics(), rolling_speed=0.5, normal_load=2e5)
+    pred = p.predict(k, FrictionState('falling', 0.1, 0.9, 50.0))
+    u = pred.unstable[0]
+    assert u.mode == '0L1' and pred.spurious_roots == 0
+    assert u.growth_rate_per_s == pytest.approx(775.08, rel=1e-3)
+    assert u.root_frequency_hz == pytest.approx(138.62, rel=1e-3)
+    assert abs(complex(u.growth_rate_per_s, 2 * math.pi * (u.root_frequency_hz
+                                                           - u.frequency_hz))) \
+        > 0.5 * 2 * math.pi * u.frequency_hz
+
+
+def test_checked_inputs_are_remembered_by_identity():
+    # an equal but differently typed value (False == 0.0) is still checked
+    p = Predictor()
+    k = p.default_kinematics()
+    p.predict(k)
+    with pytest.raises(ConfigError, match='kinematics.contact_angle'):
+        p.predict(dataclasses.replace(k, contact_angle=False))

@@ -13,6 +13,8 @@ from numba import float64, vectorize
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
+from ._jit import CACHE
+
 
 @dataclass(frozen=True)
 class HertzContact:
@@ -104,7 +106,7 @@ def solve_contact(normal_load: float, rolling_radius: float, wheel_transverse_cu
                         k_n=1.5 * normal_load / delta, k_x=k_x, k_y=k_y)
 
 
-@vectorize([float64(float64, float64, float64)], cache=True)
+@vectorize([float64(float64, float64, float64)], cache=CACHE)
 def hertz_normal_force(approach, k_ref, delta_ref):
     """Nonlinear Hertz force N(delta) = N0 (delta/delta0)^(3/2) [N], zero without contact.
 

@@ -14,11 +14,12 @@ from typing import Tuple
 import numpy as np
 from numba import float64, vectorize
 
+from ._jit import CACHE
 from .contact import HertzContact, KalkerCoefficients
 from .friction import FrictionLaw, friction_coefficient
 
 
-@vectorize([float64(float64)], cache=True)
+@vectorize([float64(float64)], cache=CACHE)
 def she_saturation(x):
     """Shen-Hedrick-Elkins (1983) saturation f(x) = 1 - (1 - x/3)^3 for x <= 3, else 1."""
     if x <= 3.0:
@@ -27,7 +28,7 @@ def she_saturation(x):
     return 1.0
 
 
-@vectorize([float64(float64)], cache=True)
+@vectorize([float64(float64)], cache=CACHE)
 def she_ratio(x):
     """f(x)/x of the SHE law, finite at x = 0 (= 1 - x/3 + x^2/27 for x <= 3, 1/x above)."""
     if x <= 3.0:
@@ -35,7 +36,7 @@ def she_ratio(x):
     return 1.0 / x
 
 
-@vectorize([float64(*[float64] * 10)], cache=True)
+@vectorize([float64(*[float64] * 10)], cache=CACHE)
 def creep_force_t(v_x, v_t, normal_force, rolling_speed, k_x, k_y, f_spin, mu_s,
                   dynamic_ratio, decay):
     """Lateral creep force on the wheel [N]: Kalker's linear forces (Kalker 1967)

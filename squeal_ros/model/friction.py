@@ -15,8 +15,10 @@ from typing import Protocol, Tuple
 import numpy as np
 from numba import float64, vectorize
 
+from ._jit import CACHE
 
-@vectorize([float64(float64, float64, float64, float64)], cache=True)
+
+@vectorize([float64(float64, float64, float64, float64)], cache=CACHE)
 def friction_coefficient(v, mu_s, dynamic_ratio, decay):
     """mu(v) = mu_s [lambda + (1 - lambda) exp(-kappa |v|)] [-] at sliding speed v [m/s]
     (Huang 2007; Ding et al. 2018); constant friction is lambda = 1."""

@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._jit import CACHE
 from .creep import CreepLaw, creep_force_t
 from .roots import newton_bracketed
 
@@ -40,17 +41,21 @@ def describing_function(law: CreepLaw, v_x: float, v0: float, normal_load: float
     With ``derivative``, also dN_DF/dV [N s^2/m^2] = (dF1/dV - N_DF)/V, where
     dF1/dV = (2/pi) int_0^pi F'(v) cos^2 th dth (the integrand is continuous across the
     piece edges, so their motion adds nothing); F' by a central difference of the same law.
+    NaN for amplitudes that are not positive and finite.
     """
     V = np.atleast_1d(np.asarray(amplitude, dtype=float))
     h = 1e-6 * max(abs(v0), 1e-3)
-    N, dN = _describing_function(V, float(v_x), float(v0), float(normal_load),
-                                 _saturation_slip(law, normal_load),
+    bad = ~(V > 0.0) | ~np.isfinite(V)  # no harmonic to describe: NaN
+    N, dN = _describing_function(np.where(bad, 1.0, V), float(v_x), float(v0),
+                                 float(normal_load), _saturation_slip(law, normal_load),
                                  np.array(law.kernel_args, dtype=float), _GL_X, _GL_W,
                                  derivative, h)
+    if bad.any():
+        N[bad] = dN[bad] = np.nan
     return (N, dN) if derivative else N
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _describing_function(V, v_x, v0, normal_load, v_sat, creep, nodes, weights, derivative,
                          h):
     """Compiled quadrature of :func:`describing_function` (same pieces and nodes); the

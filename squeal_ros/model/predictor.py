@@ -164,8 +164,8 @@ class Predictor:
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._checked: Optional[tuple] = None  # last (kinematics, friction) that passed
-        # (contact state, crossings [rad/s], roots s [1/s], c [N s/m], s0 mu_N [-],
-        # d(1 - G)/ds) of the last prediction with crossings, for continuation
+        # (contact state, crossings [rad/s], roots s [1/s], c [N s/m], d(1 - G)/ds) of the
+        # last prediction with crossings, for continuation
         self._last_roots: Optional[tuple] = None
         self._shear_modulus = cfg.contact.youngs_modulus / (
             2.0 * (1.0 + cfg.contact.poisson_ratio))
@@ -224,10 +224,12 @@ class Predictor:
     def check_inputs(self, kin: Kinematics, fr: FrictionState) -> None:
         """Validate measured inputs against the parameter ranges (ConfigError names the field).
 
-        The last pair that passed is remembered (the inputs are frozen dataclasses), so the
-        node, which checks an input on arrival, does not pay twice when it predicts.
+        The last pair of objects that passed is remembered (the inputs are frozen
+        dataclasses), so the node, which checks an input on arrival, does not pay twice
+        when it predicts.
         """
-        if self._checked == (kin, fr):
+        last = self._checked
+        if last is not None and last[0] is kin and last[1] is fr:
             return
         for obj, checks in ((kin, _KINEMATICS_CHECKS), (fr, _FRICTION_CHECKS)):
             for field, name, ok in checks:
@@ -406,25 +408,22 @@ class Predictor:
             at_c.A - phi_r * phi_r * at_c.H[imode, np.arange(wc.size)]
         start = single_mode_roots(self.modes.omega[imode], self.modes.damping[imode], phi_r,
                                   lin.c, residual)
-        # continuation along a path: when the previous update had the same contact state
-        # and a loop within 10 % (c and s0 mu_N), the root of its nearest crossing (within
-        # 2 %), moved along the tangent of the root path (no coupling: the root solves
-        # c Ytt(s) = 1, so ds = (1 - c_p/c) / f'(s_p) with f = 1 - c_p Ytt), is a guess;
-        # complex_roots keeps what it leads to only if it stays near it.  After a jump
-        # the roots are found afresh.
-        previous = np.full(wc.size, np.nan + 0j)
+        # continuation along a path, without normal coupling only (with coupling two roots
+        # can lie near one crossing, and which one a guess leads to would depend on the
+        # history): when the previous update had the same contact state and c within 10 %,
+        # the root of its nearest crossing (within 2 %), moved along the tangent of the
+        # root path (the root solves c Ytt(s) = 1, so ds = (1 - c_p/c) / f'(s_p) with
+        # f = 1 - c_p Ytt), is a guess; complex_roots keeps what it leads to only if it
+        # stays near it.  After a jump the roots are found afresh.
+        previous = None
         last = self._last_roots
-        kB = lin.s0 * lin.mu_N
-        if last is not None and last[0] is st and last[1].size and \
-                abs(lin.c - last[3]) <= 0.1 * abs(last[3]) and \
-                abs(kB - last[4]) <= 0.1 * abs(last[4]):
-            _, w_p, z_p, c_p, _, slope_p = last
+        if not st.coupled and last is not None and last[0] is st and last[1].size and \
+                abs(lin.c - last[3]) <= 0.1 * abs(last[3]):
+            _, w_p, z_p, c_p, slope_p = last
             j = np.abs(wc[:, None] - w_p[None, :]).argmin(axis=1)
-            near = np.abs(w_p[j] - wc) <= 0.02 * wc
-            guess = z_p[j]
-            if not st.coupled and lin.c != 0.0 and np.all(slope_p[j] != 0):
-                guess = guess + (1.0 - c_p / lin.c) / slope_p[j]
-            previous = np.where(near, guess, previous)
+            near = (np.abs(w_p[j] - wc) <= 0.02 * wc) & (slope_p[j] != 0)
+            step = (1.0 - c_p / lin.c) / np.where(near, slope_p[j], 1.0)
+            previous = np.where(near, z_p[j] + step, np.nan + 0j)
         taylor = at_c.taylor
 
         def G_near(s, idx):
@@ -435,7 +434,7 @@ class Predictor:
                                               TWO_PI * self.config.solver.min_frequency * 0.5,
                                               (start,), guesses=previous)
         found = np.isfinite(roots) & np.isfinite(slopes)
-        self._last_roots = (st, wc[found], roots[found], lin.c, kB, slopes[found])
+        self._last_roots = (st, wc[found], roots[found], lin.c, slopes[found])
         return roots, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,

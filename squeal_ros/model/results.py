@@ -177,7 +177,7 @@ class Prediction:
             'friction': asdict(self.friction),
             'contact': {k: float(v) for k, v in asdict(self.contact).items()},
             'kalker': asdict(self.kalker),
-            'linearisation': asdict(self.linearisation),
+            'linearisation': {k: clean(v) for k, v in asdict(self.linearisation).items()},
             'upward_crossings': self.upward_crossings,
             'spurious_roots': self.spurious_roots,
             'notes': list(self.notes),

@@ -84,7 +84,7 @@ def find_crossings(omega: np.ndarray, G: np.ndarray, G_at: Callable[[np.ndarray]
 def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_c: np.ndarray,
                   min_omega: float, starts: Sequence[np.ndarray] = (),
                   guesses: np.ndarray | None = None, max_move: float = 0.05,
-                  max_distance: float = 0.5, growth_slack: float = 0.01
+                  max_distance: float = 0.5, growth_slack: float = 0.002
                   ) -> tuple[np.ndarray, int, np.ndarray]:
     """Roots of 1 - G(s) = 0 by vectorised Newton, one per crossing omega_c.
 
@@ -95,9 +95,10 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
 
     A root belongs to its crossing if it oscillates (Im s >= ``min_omega``), grows (the
     crossing is unstable: Re s > -``growth_slack`` omega_c, the slack covering the rail's
-    Taylor continuation off the axis) and lies within ``max_distance`` omega_c of
-    i omega_c: Newton can wander off, to a stable root nearby or towards the spurious
-    contact root s ~ k_t/c of physics.md 4.4.  A crossing whose root fails this is solved
+    Taylor continuation off the axis) and lies within ``max_distance`` omega_c of one of
+    the starts (i omega_c, or e.g. a single-mode estimate, which follows a strongly growing
+    root out into the half plane): Newton can wander off, to a stable root nearby or
+    towards the spurious contact root s ~ k_t/c of physics.md 4.4.  A crossing whose root fails this is solved
     again from each candidate alone; if none gives a root of its own, it gets NaN and
     counts as a dropped (spurious) root.
 
@@ -118,8 +119,9 @@ def complex_roots(G_near: Callable[[np.ndarray, np.ndarray], np.ndarray], omega_
 
     def own(z, conv, which):  # a converged, growing root that belongs to its crossing
         w = omega_c[which]
+        dist = np.nanmin(np.abs(z[None, :] - cand[:, which]), axis=0)
         return conv & (z.imag >= min_omega) & (z.real > -growth_slack * w) & \
-            (np.abs(z - 1j * w) <= max_distance * w)
+            (dist <= max_distance * w)
 
     every = np.arange(omega_c.size)
     if guesses is None or not np.isfinite(guesses).any():

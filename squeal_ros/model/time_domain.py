@@ -79,6 +79,7 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 from ..config import ConfigError, SquealConfig, validate
+from ._jit import CACHE
 from .contact import hertz_normal_force
 from .creep import creep_force_t
 from .predictor import Predictor
@@ -525,7 +526,7 @@ class TimeDomainModel:
             info={'max_step_s': ms, 'rtol': rtol, 'perturbation_m_s': perturbation})
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _rhs(y, n, nl, nv, w2, zw2, phi_t, phi_n, Ar, Bl, Bv, Cl, Cv, const, creep):
     """State derivative of :class:`TimeDomainModel` (equations in the module docstring).
 

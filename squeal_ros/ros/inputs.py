@@ -101,7 +101,11 @@ class InputState:
                 raise conv.InputError(f'{topic}.header.stamp', round(age, 6),
                                       f'stale: message is {age:.3g} s old '
                                       f'(inputs.timeout = {self.timeout:g} s)')
-        return StoredInput({f: getattr(value, f) for f in measured}, ns or now_ns, now_ns)
+        stored = StoredInput({f: getattr(value, f) for f in measured}, ns or now_ns, now_ns)
+        # once accepted, the inputs built from it are ``value`` itself (same defaults, same
+        # fields): the predictor then sees the objects it has just checked
+        self._memo[topic] = (cfg, stored, value)
+        return stored
 
     def accept(self, topic: str, inp: StoredInput) -> None:
         """Store an accepted input as the latest of its topic."""
