@@ -17,7 +17,7 @@ import dataclasses
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -104,11 +104,21 @@ class _ContactState:
     B0: np.ndarray  # Ynt/Ynn on the grid
     coupled: bool  # any tangential-normal cross mobility (wheel or rotated rail)
     # without coupling G = c Ytt: its real-axis crossings are the zeros of Im Ytt, whatever
-    # the friction and the speed; cached here (downward zeros with Re Ytt, upward Re Ytt)
-    zeros_down: Optional[np.ndarray] = None
+    # the friction and the speed; cached here (the downward zeros, at_zeros.w, with the loop
+    # terms there and Re Ytt; Re Ytt at the upward zeros)
+    at_zeros: Optional['_LoopAt'] = None
     re_down: Optional[np.ndarray] = None
     re_up: Optional[np.ndarray] = None
-    at_zeros: Optional['_LoopAt'] = None  # the loop terms at zeros_down
+
+
+class _RootMemo(NamedTuple):
+    """The roots of the last prediction with crossings, for continuation."""
+
+    state: '_ContactState'  # the contact state they were found for
+    omega: np.ndarray  # crossings [rad/s]
+    roots: np.ndarray  # s [1/s]
+    c: float  # negative damping of the creep law [N s/m]
+    slopes: np.ndarray  # d(1 - G)/ds at the roots
 
 
 @dataclass(frozen=True)
@@ -164,9 +174,7 @@ class Predictor:
         self._rail = self.system.rail_on_table()
         self._contacts: OrderedDict = OrderedDict()
         self._checked: Optional[tuple] = None  # last (kinematics, friction) that passed
-        # (contact state, crossings [rad/s], roots s [1/s], c [N s/m], d(1 - G)/ds) of the
-        # last prediction with crossings, for continuation
-        self._last_roots: Optional[tuple] = None
+        self._last_roots: Optional[_RootMemo] = None
         self._shear_modulus = cfg.contact.youngs_modulus / (
             2.0 * (1.0 + cfg.contact.poisson_ratio))
         self._set_radiation()
@@ -273,10 +281,10 @@ class Predictor:
                 omega = omega[order]
                 A, B0 = np.concatenate([A, A2])[order], np.concatenate([B0, B2])[order]
         if coupled:
-            zeros = (None, None, None, None)
+            zeros = (None, None, None)
         else:  # the crossings are fixed by the contact: so are the loop terms there
-            zeros = self._tangential_zeros(omega, A, cp)
-            zeros = (*zeros, self._loop_at(cp, zeros[0], crossings=True))
+            w_down, re_down, re_up = self._tangential_zeros(omega, A, cp)
+            zeros = (self._loop_at(cp, w_down, crossings=True), re_down, re_up)
         st = _ContactState(hz, kal, cp, phi_y, phi_z, omega, A, B0, coupled, *zeros)
         self._contacts[key] = st
         if len(self._contacts) > 16:
@@ -378,9 +386,9 @@ class Predictor:
             at_c = self._loop_at(cp, wc, crossings=True) if wc.size else None
         elif lin.c > 0.0:  # G = c Ytt: the cached zeros of Im Ytt, where c Re Ytt > 1
             keep = lin.c * st.re_down > 1.0
-            wc, reg = st.zeros_down[keep], lin.c * st.re_down[keep]
-            n_up = int(np.count_nonzero(lin.c * st.re_up > 1.0))
             at_c = st.at_zeros.take(keep)
+            wc, reg = at_c.w, lin.c * st.re_down[keep]
+            n_up = int(np.count_nonzero(lin.c * st.re_up > 1.0))
         else:  # positive damping and no coupling: Re G = c Re Ytt <= 0, stable
             wc, reg, n_up = np.zeros(0), np.zeros(0), 0
         if wc.size == 0:
@@ -417,13 +425,13 @@ class Predictor:
         # stays near it.  After a jump the roots are found afresh.
         previous = None
         last = self._last_roots
-        if not st.coupled and last is not None and last[0] is st and last[1].size and \
-                abs(lin.c - last[3]) <= 0.1 * abs(last[3]):
-            _, w_p, z_p, c_p, slope_p = last
-            j = np.abs(wc[:, None] - w_p[None, :]).argmin(axis=1)
-            near = (np.abs(w_p[j] - wc) <= 0.02 * wc) & (slope_p[j] != 0)
-            step = (1.0 - c_p / lin.c) / np.where(near, slope_p[j], 1.0)
-            previous = np.where(near, z_p[j] + step, np.nan + 0j)
+        if not st.coupled and last is not None and last.state is st and last.omega.size \
+                and abs(lin.c - last.c) <= 0.1 * abs(last.c):
+            j = np.abs(wc[:, None] - last.omega[None, :]).argmin(axis=1)
+            slope = last.slopes[j]
+            near = (np.abs(last.omega[j] - wc) <= 0.02 * wc) & (slope != 0)
+            step = (1.0 - last.c / lin.c) / np.where(near, slope, 1.0)
+            previous = np.where(near, last.roots[j] + step, np.nan + 0j)
         taylor = at_c.taylor
 
         def G_near(s, idx):
@@ -434,7 +442,7 @@ class Predictor:
                                               TWO_PI * self.config.solver.min_frequency * 0.5,
                                               (start,), guesses=previous)
         found = np.isfinite(roots) & np.isfinite(slopes)
-        self._last_roots = (st, wc[found], roots[found], lin.c, slopes[found])
+        self._last_roots = _RootMemo(st, wc[found], roots[found], lin.c, slopes[found])
         return roots, n_spur
 
     def _balance_frequencies(self, st: _ContactState, kB: float, wc: np.ndarray,

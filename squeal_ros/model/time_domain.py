@@ -451,8 +451,7 @@ class TimeDomainModel:
         N = hertz_normal_force(self.hertz.delta + np.asarray(u_rn) - np.asarray(u_wn),
                                self.hertz.k_n, self.hertz.delta)
         v_s = self.v0 + np.asarray(v_wt) - np.asarray(v_rt)
-        Nsafe = np.maximum(N, 1e-9 * self.N0)
-        F = np.where(N > 0.0, self.creep.force_t(self.v_x, v_s, Nsafe), 0.0)
+        F = self.creep.force_t(self.v_x, v_s, N)  # zero on loss of contact (N = 0)
         return F, N, v_s
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
