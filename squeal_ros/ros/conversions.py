@@ -98,22 +98,25 @@ def _joint_state(values: Sequence[Tuple[str, float]], stamp: Optional[Time],
     return msg
 
 
+def _fields_joint_state(obj, names: Mapping[str, str], fields: Optional[Sequence[str]],
+                        stamp: Optional[Time], frame_id: str) -> JointState:
+    """JointState of the model fields of ``obj`` under their message names ``names``."""
+    chosen = list(names) if fields is None else list(fields)
+    return _joint_state([(n, getattr(obj, names[n])) for n in chosen], stamp, frame_id)
+
+
 def kinematics_to_joint_state(kin: Kinematics, stamp: Optional[Time] = None,
                               frame_id: str = '',
                               fields: Optional[Sequence[str]] = None) -> JointState:
     """JointState for ``squeal/kinematics`` (all fields, or only ``fields``)."""
-    names = list(KINEMATICS_NAMES) if fields is None else list(fields)
-    return _joint_state([(n, getattr(kin, KINEMATICS_NAMES[n])) for n in names], stamp,
-                        frame_id)
+    return _fields_joint_state(kin, KINEMATICS_NAMES, fields, stamp, frame_id)
 
 
 def friction_to_joint_state(fr: FrictionState, stamp: Optional[Time] = None,
                             frame_id: str = '',
                             fields: Optional[Sequence[str]] = None) -> JointState:
     """JointState for ``squeal/friction`` (all numeric fields, or only ``fields``)."""
-    names = list(FRICTION_NAMES) if fields is None else list(fields)
-    return _joint_state([(n, getattr(fr, FRICTION_NAMES[n])) for n in names], stamp,
-                        frame_id)
+    return _fields_joint_state(fr, FRICTION_NAMES, fields, stamp, frame_id)
 
 
 def unstable_frequencies_msg(pred: Prediction) -> Float64MultiArray:
