@@ -7,6 +7,9 @@ from squeal_ros.config import SquealConfig, with_values
 from squeal_ros.model import FrictionState, Kinematics, Predictor
 from squeal_ros.model.batch import INSTABILITY_COLUMNS, OperatingPoints
 from squeal_ros.model.batch_predict import predict_points
+from wheels import RING_WHEEL
+
+RING = {'wheel.modes_file': RING_WHEEL}
 
 # relative tolerances of the solvers: crossings 1e-3 Hz, roots 1e-6 |s|, amplitudes 1e-5
 TOL = {'frequency_hz': 1e-7, 'root_frequency_hz': 1e-6, 'growth_rate_per_s': 1e-5,
@@ -24,7 +27,8 @@ def _points(k0, law, n=24, seed=3):
 
 
 @pytest.mark.parametrize('law', ['falling', 'constant'])
-@pytest.mark.parametrize('sets', [{}, {'track.model': 'rigid', 'kinematics.contact_angle': 0.15}])
+@pytest.mark.parametrize('sets', [{}, RING,
+                                  {'track.model': 'rigid', 'kinematics.contact_angle': 0.15}])
 def test_batch_equals_scalar(law, sets):
     p = Predictor(with_values(SquealConfig(), sets))
     kins, frs = _points(p.default_kinematics(), law)
@@ -53,10 +57,10 @@ def test_batch_equals_scalar(law, sets):
                 else:
                     assert b == pytest.approx(a, rel=TOL.get(name, 1e-5), abs=1e-12), (i, name)
         assert batch.squeal[i] == ref.squeal
-    # constant friction on the rotated rigid contact is stable at every point
-    assert (n_unstable > 0) == (law == 'falling' or not sets)
-    # the operating points cover contacts with and without tangential-normal coupling
-    assert coupled == ({True} if sets else {False, True})
+    assert n_unstable > 0 or law == 'constant'
+    # the operating points cover contacts with and without tangential-normal coupling: the
+    # ring wheel has none at its running circle; the FE wheel and a rotated contact always do
+    assert coupled == ({False, True} if sets == RING else {True})
 
 
 def test_groups_by_contact_state():
@@ -70,7 +74,7 @@ def test_groups_by_contact_state():
 
 
 def test_conservative_rows_pick_the_largest_cycle():
-    p = Predictor()
+    p = Predictor(with_values(SquealConfig(), RING))
     k0, f0 = p.default_kinematics(), p.default_friction()
     pts = OperatingPoints.from_states([k0, k0], [f0, FrictionState('constant', 0.3, 1, 0)])
     b = predict_points(p, pts)
@@ -102,4 +106,17 @@ def test_validation_report_is_the_same_through_the_batch_path():
     for report in (scalar, batch):
         report.pop('timing')
     assert batch['summary']['confusion']['TP'] > 0
-    assert batch == scalar
+    # identical up to the last bits of sums taken in another order
+    assert _same(batch, scalar)
+
+
+def _same(a, b, rel=1e-12):
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(
+            _same(a[k], b[k], rel) for k in a)
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(
+            _same(x, y, rel) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (a != a and b != b) or abs(a - b) <= rel * max(abs(a), abs(b))
+    return a == b

@@ -1,5 +1,6 @@
 """The paper's benchmark (Tables 2-4): the four cases of falling/constant friction on
-continuous/rigid track."""
+continuous/rigid track, with the bundled FE wheel; and the closed forms of the loop, with the
+analytic ring wheel where they need a wheel without tangential-normal coupling."""
 
 import math
 
@@ -9,8 +10,15 @@ from scipy.optimize import brentq
 
 from squeal_ros.config import SquealConfig, with_values
 from squeal_ros.model import Predictor
+from squeal_ros.model.wheel import load_wheel_modes
+from wheels import RING_WHEEL
 
+AXIAL = ['0L1', '0L2', '0L3', '0L4']
 TABLE2_FALLING = {'0L1': 166.0, '0L2': 678.0, '0L3': 1787.0, '0L4': 3139.0}
+TABLE3_FALLING = {'0L1': 165.0, '0L2': 677.0, '0L3': 1787.0, '0L4': 3139.0}
+RING = {'wheel.modes_file': RING_WHEEL}
+# how close the calibrated FE wheel's axial modes come to Table 3 (docs/wheel_fe.md §9.1)
+FE_TOLERANCE = 0.035
 
 
 def run(track, law, **extra):
@@ -41,12 +49,12 @@ def tangential_crossings(pred, predictor):
 
 @pytest.mark.parametrize('track', ['rigid', 'continuous'])
 def test_falling_friction_crossings_and_loop_gains(track):
-    # nominal contact (no tangential-normal coupling): every crossing is a zero of Im Ytt
-    # with c Re Ytt > 1, whatever the wheel file; the bundled wheel is calibrated so that
-    # the rigid-track crossings sit at Table 3 (VibraTec), so only the count is pinned
-    p = Predictor(with_values(SquealConfig(), {'track.model': track}))
+    # ring wheel at the nominal contact (no tangential-normal coupling): every crossing is a
+    # zero of Im Ytt with c Re Ytt > 1; the ring wheel is calibrated so that the rigid-track
+    # crossings sit at Table 3 (VibraTec), so only the count is pinned
+    p = Predictor(with_values(SquealConfig(), {'track.model': track, **RING}))
     pred = p.predict()
-    assert [u.mode for u in pred.unstable] == ['0L1', '0L2', '0L3', '0L4']
+    assert [u.mode for u in pred.unstable] == AXIAL
     ref = tangential_crossings(pred, p)
     for u, (f, gain) in zip(pred.unstable, ref):
         assert u.frequency_hz == pytest.approx(f, abs=2e-3)
@@ -55,12 +63,30 @@ def test_falling_friction_crossings_and_loop_gains(track):
     if track == 'continuous':
         # the rail's share of the loop gain is resolved (it would be lost with the rail
         # removed): 0.05-1 % here, against a tolerance of 1e-5
-        rigid = run('rigid', 'falling')
+        rigid = run('rigid', 'falling', **RING)
         for u, r in zip(pred.unstable, rigid.unstable):
             assert abs(u.loop_gain / r.loop_gain - 1.0) > 2e-4
         # Table 2 (continuous track, both models): within 3 Hz
         for u in pred.unstable:
             assert u.frequency_hz == pytest.approx(TABLE2_FALLING[u.mode], abs=3.0)
+
+
+@pytest.mark.parametrize('track,table', [('rigid', TABLE3_FALLING),
+                                         ('continuous', TABLE2_FALLING)])
+def test_fe_wheel_falling_friction_rows(track, table):
+    # the bundled FE wheel, calibrated on its natural frequencies only (docs/wheel_fe.md §9.1):
+    # falling friction destabilises each axial mode 0L1-0L4 near its natural frequency (the
+    # loop shifts a crossing by about the mode's damping ratio: 1.1 % for 0L1 with zeta 4 %,
+    # < 0.3 % for the others), which lies within FE_TOLERANCE of the paper's
+    # Tables 2 and 3; the FE wheel has more squealing modes than the four the paper lists
+    pred = run(track, 'falling')
+    modes = load_wheel_modes()
+    got = {u.mode: u.frequency_hz for u in pred.unstable}
+    for label in AXIAL:
+        natural = modes.frequency[modes.labels.index(label)]
+        zeta = modes.damping[modes.labels.index(label)]
+        assert got[label] == pytest.approx(natural, rel=0.5 * zeta + 3e-3), label
+        assert got[label] == pytest.approx(table[label], rel=FE_TOLERANCE), label
 
 
 @pytest.mark.parametrize('position', [0.0, 0.02, -0.02])
@@ -70,8 +96,8 @@ def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
     # only shifts in frequency; growth needs two modes to couple (flutter).  Closed form
     # (wheel modes held by k_n, the friction coupling s0 mu phi_t on the normal force):
     # s^2 + 2 zeta w s + w^2 + k_n phi_n (phi_n - s0 mu phi_t)^T = 0; the predicted
-    # instabilities are exactly its growing roots (none at the nominal position, where
-    # phi_n = 0: Table 3 of the paper finds none on the rigid track)
+    # instabilities are exactly its growing roots, for the FE wheel (whose modes have a
+    # normal component at every position)
     p = Predictor(with_values(SquealConfig(), {
         'track.model': 'rigid', 'friction.law': 'constant',
         'kinematics.lateral_contact_position': position}))
@@ -89,17 +115,16 @@ def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
     assert got.size == s.size
     assert got.imag == pytest.approx(s.imag, rel=1e-6)
     assert got.real == pytest.approx(s.real, rel=1e-3, abs=1e-3)
-    if position == 0.0:
-        assert not pred.squeal and math.isnan(pred.sound_power_level_db)
 
 
 def test_amplitudes_are_slip_limited():
-    # mono-harmonic power balance: peak slip amplitude just above the steady slip V psi for
-    # the strongly unstable modes (docs/model.md §9.5); p-p = 2 x 0-pk
+    # mono-harmonic power balance: peak slip amplitude at the steady slip V psi for the
+    # strongly unstable modes (docs/model.md §9.5; within 2 %: the normal-force modulation
+    # of a mode with a normal component moves it either way); p-p = 2 x 0-pk
     pred = run('continuous', 'falling')
     v0 = pred.linearisation.v0
     for u in pred.unstable:
-        assert 1.0 < u.slip_amplitude_m_s / v0 < 1.02
+        assert 0.98 < u.slip_amplitude_m_s / v0 < 1.02
         assert u.amplitude_pp_m_s == pytest.approx(2 * u.amplitude_m_s)
         assert 0.9 * v0 < u.amplitude_m_s < 1.05 * v0
         assert u.growth_rate_per_s > 0 and u.loop_gain > 1
@@ -110,16 +135,20 @@ def test_amplitudes_are_slip_limited():
 
 
 def test_discrete_track_runs_and_keeps_modes():
-    pred = run('discrete', 'falling')
-    assert [u.mode for u in pred.unstable] == ['0L1', '0L2', '0L3', '0L4']
+    # the discretely supported rail changes the rail mobility, not which wheel modes squeal
+    discrete = [u.mode for u in run('discrete', 'falling').unstable]
+    assert discrete == [u.mode for u in run('continuous', 'falling').unstable]
+    assert set(AXIAL) <= set(discrete)
 
 
 def test_constant_friction_needs_cross_mobility():
-    # at the nominal position the wheel has no normal-tangential coupling (G = 0 for
+    # the ring wheel at the nominal position has no normal-tangential coupling (G = 0 for
     # constant friction); 20 mm off it the section rotation couples the directions: the
     # continuous track then destabilises 0L2 near 678 Hz (paper: 678/679 Hz), more
     # strongly than the rigid track does
-    off = {'kinematics.lateral_contact_position': 0.02}
+    assert not run('rigid', 'constant', **RING).squeal
+    assert not run('continuous', 'constant', **RING).squeal
+    off = {'kinematics.lateral_contact_position': 0.02, **RING}
     cont = run('continuous', 'constant', **off)
     near = [u for u in cont.unstable if u.mode == '0L2']
     assert near and abs(near[0].frequency_hz - 678.5) < 3.0
@@ -131,16 +160,16 @@ def test_constant_friction_needs_cross_mobility():
 
 
 def test_rail_roll_instability_is_attributed_to_the_track():
-    # rail roll (torsion on the pads, contact 0.15 m above the shear centre, 20 mm off the
-    # centreline) puts a resonance of the rail near 300-350 Hz, far from every wheel mode:
+    # ring wheel; rail roll (torsion on the pads, contact 0.15 m above the shear centre, 20 mm
+    # off the centreline) puts a resonance of the rail near 300-350 Hz, far from every wheel mode:
     # there the rail, not a wheel mode, carries the contact mobility, and the instability
     # is labelled 'track' (it was labelled R1 or 0L1 before, §7.7)
     for offset, band in ((0.02, (300.0, 330.0)), (-0.02, (330.0, 360.0))):
         pred = run('continuous', 'falling', **{'rail.contact_height': 0.15,
-                                               'rail.contact_offset': offset})
+                                               'rail.contact_offset': offset, **RING})
         roll = [u for u in pred.unstable if band[0] < u.frequency_hz < band[1]]
         assert [(u.mode, u.family, u.nodal_diameters) for u in roll] == [('track', 'track', -1)]
-        assert [u.mode for u in pred.unstable if u not in roll] == ['0L1', '0L2', '0L3', '0L4']
+        assert [u.mode for u in pred.unstable if u not in roll] == AXIAL
 
 
 def test_labels_are_unique():

@@ -6,13 +6,18 @@ import json
 import pytest
 
 from squeal_ros.cli import paper_benchmark, predict
-from squeal_ros.config import SquealConfig
+from squeal_ros.config import SquealConfig, with_values
+from squeal_ros.model import Predictor
+from wheels import RING_WHEEL
 
 
 def test_predict_json(capsys):
     assert predict.main(['--json']) == 0
     out = json.loads(capsys.readouterr().out)
-    assert [u['mode'] for u in out['unstable']] == ['0L1', '0L2', '0L3', '0L4']
+    library = Predictor(SquealConfig()).predict()
+    assert [u['mode'] for u in out['unstable']] == [u.mode for u in library.unstable]
+    assert [u['frequency_hz'] for u in out['unstable']] == pytest.approx(
+        list(library.frequencies_hz), abs=1e-9)
     for u in out['unstable']:
         assert set(predict.JSON_KEYS) <= set(u)
         assert u['amplitude_pp_m_s'] == pytest.approx(2 * u['amplitude_m_s'])
@@ -26,9 +31,12 @@ def test_predict_json(capsys):
 
 
 def test_predict_table_and_set(capsys):
-    assert predict.main(['--set', 'friction.law=constant', '--set', 'track.model=rigid']) == 0
+    # the ring wheel: stable with constant friction on rigid track, calibrated on Table 3
+    ring = ['--set', f'wheel.modes_file={RING_WHEEL}']
+    assert predict.main(ring + ['--set', 'friction.law=constant',
+                                '--set', 'track.model=rigid']) == 0
     assert 'no unstable frequency' in capsys.readouterr().out
-    assert predict.main(['--set', 'track.model=rigid']) == 0
+    assert predict.main(ring + ['--set', 'track.model=rigid']) == 0
     out = capsys.readouterr().out
     assert '0L2' in out and '677.00' in out
 
@@ -62,7 +70,9 @@ def test_export_curves(tmp_path, capsys):
 
 
 def test_paper_benchmark_rows():
-    rows = paper_benchmark.run_cases(SquealConfig())
+    # the ring wheel (calibrated on Table 3, stable at constant friction on rigid track)
+    rows = paper_benchmark.run_cases(with_values(SquealConfig(),
+                                                 {'wheel.modes_file': RING_WHEEL}))
     rigid = [r for r in rows if r['track'] == 'rigid' and r['friction'] == 'falling']
     assert all(abs(r['diff_vibratec_hz']) <= 1.0 for r in rigid)
     assert not [r for r in rows if r['track'] == 'rigid' and r['friction'] == 'constant']

@@ -84,7 +84,7 @@ def test_results_do_not_depend_on_the_previous_updates():
                       dataclasses.replace(f, static_coefficient=mu))
     probe = dataclasses.replace(k, angle_of_attack=0.035)
     a, b = p.predict(probe), Predictor().predict(probe)
-    assert len(a.unstable) == len(b.unstable) == 4
+    assert len(a.unstable) == len(b.unstable) >= 4
     for u, w in zip(a.unstable, b.unstable):
         assert u.mode == w.mode
         assert u.root_frequency_hz == pytest.approx(w.root_frequency_hz, rel=1e-9)
@@ -153,10 +153,11 @@ def test_continuation_along_a_random_run_matches_fresh_solves():
 
 
 def test_strongly_growing_root_is_kept():
-    # slow, heavily loaded, low friction on rigid track: 0L1 grows at ~775 1/s, its root
-    # far from i w_c (|s - i w_c| = 0.76 w_c) but near the single-mode estimate
+    # ring wheel, slow, heavily loaded, low friction on rigid track: 0L1 grows at ~775 1/s,
+    # its root far from i w_c (|s - i w_c| = 0.76 w_c) but near the single-mode estimate
     import math
-    cfg = with_values(SquealConfig(), {'track.model': 'rigid'})
+    from wheels import RING_WHEEL
+    cfg = with_values(SquealConfig(), {'track.model': 'rigid', 'wheel.modes_file': RING_WHEEL})
     p = Predictor(cfg)
     k = dataclasses.replace(p.default_kinematics(), rolling_speed=0.5, normal_load=2e5)
     pred = p.predict(k, FrictionState('falling', 0.1, 0.9, 50.0))

@@ -71,7 +71,11 @@ def test_uncertainty_parameters_are_nested_groups(tmp_path):
 
 
 def _single_mode_rigid(label='0L2'):
-    one = Predictor().base_modes.subset([label])
+    # one axial mode of the ring wheel: no normal component at the nominal contact, so the
+    # loop is c Ytt alone
+    from squeal_ros.model.wheel import load_wheel_modes
+    from wheels import RING_WHEEL
+    one = load_wheel_modes(RING_WHEEL).subset([label])
     return Predictor(with_values(SquealConfig(), {'track.model': 'rigid'}), wheel_modes=one)
 
 

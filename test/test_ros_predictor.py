@@ -26,15 +26,25 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Float64, Float64MultiArray  # noqa: E402
 
-from squeal_ros.config import SquealConfig, parameters  # noqa: E402
-from squeal_ros.model import FrictionState, Kinematics  # noqa: E402
+from squeal_ros.config import SquealConfig, load_config, parameters, with_values  # noqa: E402
+from squeal_ros.model import FrictionState, Kinematics, Predictor  # noqa: E402
 from squeal_ros.ros import conversions as conv  # noqa: E402
 from squeal_ros.ros.parameters import NODE_PARAMETERS, parameter_table_markdown  # noqa: E402
 from squeal_ros.ros.predictor_node import SquealPredictorNode  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCHMARK = os.path.join(ROOT, 'config', 'benchmark.yaml')
-EXPECTED_HZ = [165.0, 677.0, 1787.0, 3139.0]
+
+
+def library_hz(**values):
+    """Unstable frequencies [Hz] the library predicts for the benchmark file + ``values``:
+    the node must publish what the Python API predicts (the paper comparison itself is
+    test_benchmark.py)."""
+    cfg = with_values(load_config(BENCHMARK), values)
+    return [u.frequency_hz for u in Predictor(cfg).predict().unstable]
+
+
+EXPECTED_HZ = library_hz()
 NODE = 'squeal_predictor'
 
 
@@ -130,7 +140,7 @@ def harness(ctx):
     h.close()
 
 
-def _close(a, b, tol=2.0):
+def _close(a, b, tol=0.01):
     return len(a) == len(b) and all(abs(x - y) <= tol for x, y in zip(a, b))
 
 
@@ -144,9 +154,10 @@ def test_benchmark_prediction(harness):
     modes = h.modes[-1]
     assert modes.header.stamp == sent.header.stamp
     assert list(modes.position) == pytest.approx(freqs)
-    assert len(modes.name) == 4 and all(modes.name)
+    n = len(EXPECTED_HZ)
+    assert len(modes.name) == n and all(modes.name)
     assert all(v > 0 for v in modes.velocity)
-    assert len(modes.effort) == 4
+    assert len(modes.effort) == n
     assert math.isfinite(h.levels[-1].data) and 80.0 < h.levels[-1].data < 160.0
     assert h.spin_until(lambda: h.alarms and h.alarms[-1].data is True)
     st = h.spin_until(lambda: h.status('prediction') is not None and
@@ -154,17 +165,21 @@ def test_benchmark_prediction(harness):
     assert st
     assert isinstance(h.status('prediction').level, bytes)
     keys = {kv.key: kv.value for kv in h.status('prediction').values}
-    assert keys['unstable_count'] == '4'
+    assert keys['unstable_count'] == str(n)
     assert h.node.lifecycle_state == 'active'
 
 
-def test_friction_law_constant_live_makes_it_stable(harness):
+STABLE = {'wheel.damping_scale': 50.0}    # every modal damping x 50: no mode can squeal
+
+
+def test_live_parameter_change_to_a_stable_wheel_and_back(harness):
+    assert library_hz(**STABLE) == []     # the premise, from the library
     h = harness
     h.predict()
-    assert len(h.freqs[-1].data) == 4
-    res = h.set_params(friction__law='constant')
+    assert len(h.freqs[-1].data) == len(EXPECTED_HZ) > 0
+    res = h.set_params(**{k.replace('.', '__'): v for k, v in STABLE.items()})
     assert res[0].successful, res[0].reason
-    assert h.node.config.friction.law == 'constant'
+    assert h.node.config.wheel.damping_scale == 50.0
     # the accepted set triggers a new prediction of the latest state ...
     assert h.spin_until(lambda: len(h.freqs[-1].data) == 0)
     # ... and the next input uses it too
@@ -173,12 +188,21 @@ def test_friction_law_constant_live_makes_it_stable(harness):
     assert math.isnan(h.levels[-1].data)
     assert list(h.modes[-1].name) == []
     assert h.spin_until(lambda: h.alarms[-1].data is False)
-    res = h.set_params(friction__law='falling')
+    res = h.set_params(wheel__damping_scale=1.0)
     assert res[0].successful
     # the model is rebuilt off the executor thread; then the latest state is predicted again
-    assert h.spin_until(lambda: h.node.predictor.config.friction.law == 'falling')
+    assert h.spin_until(lambda: h.node.predictor.config.wheel.damping_scale == 1.0)
     h.predict()
     assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
+
+
+def test_friction_law_constant_live_gives_the_library_prediction(harness):
+    h = harness
+    res = h.set_params(friction__law='constant')
+    assert res[0].successful, res[0].reason
+    assert h.spin_until(lambda: h.node.predictor.config.friction.law == 'constant')
+    h.predict()
+    assert _close(list(h.freqs[-1].data), library_hz(**{'friction.law': 'constant'}))
 
 
 @pytest.mark.parametrize('name,value,fragment', [
@@ -484,7 +508,9 @@ def test_params_file_values_are_loaded(ctx, tmp_path):
         assert h.node.config.track.model == 'rigid'
         assert h.node.config.kinematics.curve_radius == 40.0
         h.predict()
-        assert list(h.freqs[-1].data) == []  # constant friction, rigid track: stable
+        expected = Predictor(with_values(SquealConfig(), {
+            'track.model': 'rigid', 'friction.law': 'constant'})).predict().unstable
+        assert _close(list(h.freqs[-1].data), [u.frequency_hz for u in expected])
     finally:
         h.close()
 
@@ -687,17 +713,17 @@ def test_parameter_set_does_not_block_predictions(harness, monkeypatch):
 
     monkeypatch.setattr(Predictor, 'reconfigured', slow_reconfigured)
     old = h.node.predictor
-    res = h.set_params(friction__law='constant')  # answered while the build waits
+    res = h.set_params(wheel__damping_scale=STABLE['wheel.damping_scale'])  # answered at once
     assert res[0].successful, res[0].reason
     assert h.node.predictor is old
     assert h.spin_until(lambda: h.status('solver') is not None and
-                        'rebuilding the model for friction.law' in h.status('solver').message)
+                        'rebuilding the model for wheel.damping_scale' in h.status('solver').message)
     assert h.status('solver').level == DiagnosticStatus.WARN
     h.predict()  # the previous model still predicts
     assert _close(list(h.freqs[-1].data), EXPECTED_HZ)
     release.set()
     assert h.spin_until(lambda: len(h.freqs[-1].data) == 0)  # swapped, predicted again
-    assert h.node.predictor.config.friction.law == 'constant'
+    assert h.node.predictor.config.wheel.damping_scale == STABLE['wheel.damping_scale']
     assert h.spin_until(lambda: h.status('solver').level == DiagnosticStatus.OK)
     keys = {kv.key: kv.value for kv in h.status('solver').values}
     assert keys['rebuilds'] == '1' and float(keys['rebuild_time_s']) > 0

@@ -223,9 +223,12 @@ def test_toy_model_table_9_6():
 
 def test_grid_refined_at_the_zeros_of_the_normal_mobility():
     # with a cross mobility, the zeros of Y_nn (wheel held by the normal contact spring)
-    # are poles of the loop terms: the contact's grid resolves each of them
+    # are poles of the loop terms: the contact's grid resolves each of them (ring wheel:
+    # a zero near 1.5 kHz)
+    from wheels import RING_WHEEL
     p = Predictor(with_values(SquealConfig(), {'track.model': 'rigid',
-                                               'kinematics.lateral_contact_position': 0.02}))
+                                               'kinematics.lateral_contact_position': 0.02,
+                                               'wheel.modes_file': RING_WHEEL}))
     pred = p.predict()
     c = p.curves()
     f, nn = c['frequency_hz'], np.abs(c['Y_nn'])
@@ -237,11 +240,14 @@ def test_grid_refined_at_the_zeros_of_the_normal_mobility():
 
 
 def test_sound_power_of_a_limit_cycle_from_its_contact_force():
-    # rigid track, nominal contact: no normal force harmonic, so each mode vibrates with
-    # q_r = H_r(i w) phi_t,r F_t; W = sum_r rho0 c0 sigma_r S kappa |phi_axial,r q_r|^2 / 2
-    # over the axial modes (docs/model.md §10.1), from the per-mode radiation ratio
+    # ring wheel, rigid track, nominal contact: no normal force harmonic, so each mode
+    # vibrates with q_r = H_r(i w) phi_t,r F_t; W = sum_r rho0 c0 sigma_r S kappa
+    # |phi_axial,r q_r|^2 / 2 over the axial modes (docs/model.md §10.1), from the per-mode
+    # radiation ratio
     from squeal_ros.model.wheel import modal_response
-    p = Predictor(with_values(SquealConfig(), {'track.model': 'rigid'}))
+    from wheels import RING_WHEEL
+    p = Predictor(with_values(SquealConfig(), {'track.model': 'rigid',
+                                               'wheel.modes_file': RING_WHEEL}))
     rad, m, a = p.config.radiation, p.modes, p.config.wheel.rolling_radius
     for u in p.predict().unstable:
         assert u.normal_force_n == 0.0

@@ -15,8 +15,30 @@ from squeal_ros.model.wheel import WheelModesError, load_wheel_modes, modal_resp
 W = 2 * math.pi * np.geomspace(20, 6500, 800)
 
 
-def test_default_modes_file_content():
+def test_default_modes_file_is_the_fe_wheel():
+    # the bundled wheel is exported by squeal_ros.wheel_fe from its cross-section
     m = load_wheel_modes()
+    axial = [m.labels.index(lb) for lb in ('0L1', '0L2', '0L3', '0L4')]
+    assert list(m.nodal_diameters[axial]) == [1, 2, 3, 4]
+    assert list(m.frequency[axial]) == sorted(m.frequency[axial])
+    assert {'axial', 'radial'} <= set(m.family)
+    lo, hi = m.position_range()
+    assert lo <= -0.02 and hi >= 0.03
+    # mass-normalised tyre modes: phi_t^2 = 1 / modal mass, a fraction of the tyre's mass
+    # (50-100 kg for a 0.6 m tram tyre) at the tread
+    t0, n0 = m.shapes_at(0.0)
+    assert np.all((1 / t0[axial] ** 2 > 10.0) & (1 / t0[axial] ** 2 < 100.0))
+    # the section turns with the axial motion: a normal component at the contact, which
+    # changes sign across the tread
+    t2, n2 = m.shapes_at(0.02)
+    t_2, n_2 = m.shapes_at(-0.02)
+    assert np.all(np.sign(n2[axial] / t2[axial]) != np.sign(n_2[axial] / t_2[axial]))
+
+
+def test_ring_wheel_fixture_has_no_coupling_at_the_running_circle():
+    # the premise of the closed-form tests that use the analytic ring wheel
+    from wheels import RING_WHEEL
+    m = load_wheel_modes(RING_WHEEL)
     assert m.labels[:4] == ('0L1', '0L2', '0L3', '0L4')
     assert list(m.nodal_diameters[:4]) == [1, 2, 3, 4]
     assert set(m.family) == {'axial', 'radial'}

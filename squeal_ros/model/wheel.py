@@ -25,7 +25,7 @@ import numpy as np
 
 from ..config.safe_yaml import YamlFileError, bounded_error, load_yaml_file
 
-DEFAULT_MODES_FILE = 'resilient_tram_wheel.yaml'
+DEFAULT_MODES_FILE = 'resilient_tram_wheel_fe.yaml'
 FAMILIES = ('axial', 'radial')
 
 
