@@ -60,7 +60,8 @@ def test_scoring_path_equals_validate_bag(true_fleet, settings):
             totals[k] += v
     assert score.confusion == totals
     truth = obj.score([TRUE[p.name] for p in FIT])  # references made with these
-    assert truth.f1 == 1.0 and truth.level_rms_db == 0.0 and truth.objective == 1.0
+    assert truth.f1 == 1.0 and truth.level_rms_db == 0.0 and truth.frequency_rms_hz < 1e-9
+    assert truth.objective == pytest.approx(1.0, abs=1e-12)
     assert score.objective < truth.objective
 
 

@@ -42,7 +42,7 @@ def test_alias_bomb_refused_before_expansion(tmp_path):
 
 
 def test_regular_files_load_as_with_safe_load():
-    for rel in ('config/benchmark.yaml', 'squeal_ros/data/resilient_tram_wheel.yaml',
+    for rel in ('config/benchmark.yaml', 'squeal_ros/data/resilient_tram_wheel_fe.yaml',
                 'bags/benchmark_curve/metadata.yaml'):
         path = ROOT / rel
         assert load_yaml_file(path) == yaml.safe_load(path.read_text()), rel
@@ -137,7 +137,7 @@ def test_modes_file_errors_in_the_clis(tmp_path, capsys):
     from squeal_ros.cli import predict
     latin1 = tmp_path / 'wheel.yaml'
     latin1.write_bytes('wheel: {name: Gr\u00fcn}\nmodes: []\n'.encode('latin-1'))
-    doc = yaml.safe_load((ROOT / 'squeal_ros' / 'data' / 'resilient_tram_wheel.yaml')
+    doc = yaml.safe_load((ROOT / 'squeal_ros' / 'data' / 'resilient_tram_wheel_fe.yaml')
                          .read_text())
     doc['modes'][0]['family'] = 'x' * 10_000  # a 10 kB value the error would quote
     long_value = tmp_path / 'long.yaml'

@@ -31,9 +31,11 @@ def fit_errors(fit, track, f_min, f_max, n_points=3000):
 
 @pytest.fixture(scope='module')
 def single_mode_file(tmp_path_factory):
-    """A modes file holding only 0L2 (same data as the bundled wheel)."""
+    """A modes file holding only 0L2 of the analytic ring wheel (no normal component at the
+    nominal contact, so the closed-form thresholds below hold)."""
+    from wheels import RING_WHEEL
     path = tmp_path_factory.mktemp('modes') / 'one_mode.yaml'
-    path.write_text(yaml.safe_dump(load_wheel_modes().subset([MODE]).to_document()))
+    path.write_text(yaml.safe_dump(load_wheel_modes(RING_WHEEL).subset([MODE]).to_document()))
     return str(path)
 
 

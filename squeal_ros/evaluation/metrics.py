@@ -53,6 +53,13 @@ def _most_common(xs: Iterable[str]) -> str:
     return Counter(xs).most_common(1)[0][0] if xs else ''
 
 
+def _frequency_of(mode: str, items) -> float:
+    """Median frequency [Hz] of the ``items`` (with ``mode`` and ``frequency_hz``) of the
+    window's most common mode: where the squealing mode changes between messages, a median
+    over all would fall between two modes' frequencies, a frequency nothing squeals at."""
+    return median(x.frequency_hz for x in items if not mode or x.mode == mode)
+
+
 def reference_windows(refs: Sequence[ReferenceSample], window_s: Optional[float],
                       stamps_s: Sequence[float] = ()
                       ) -> List[Tuple[float, float, List[ReferenceSample]]]:
@@ -113,9 +120,9 @@ def compare(records: Sequence[PredictionRecord], refs: Sequence[ReferenceSample]
             sq = [r for r in rs if r.squeal]
             w.reference = len(sq) >= 0.5 * len(rs)
             if w.reference:
-                w.ref_frequency_hz = median(r.frequency_hz for r in sq)
-                w.ref_level_db = median(r.level_db for r in sq)
                 w.ref_mode = _most_common(r.mode for r in sq)
+                w.ref_frequency_hz = _frequency_of(w.ref_mode, sq)
+                w.ref_level_db = median(r.level_db for r in sq)
         if ps:
             frac = sum(p.squeal for p in ps) / len(ps)
             w.squeal_fraction = frac
@@ -123,15 +130,15 @@ def compare(records: Sequence[PredictionRecord], refs: Sequence[ReferenceSample]
             sp = [p for p in ps if p.squeal]
             if sp:
                 cons = [p.unstable[p.conservative] for p in sp if p.conservative >= 0]
-                w.conservative_frequency_hz = median(u.frequency_hz for u in cons)
                 w.conservative_mode = _most_common(u.mode for u in cons)
+                w.conservative_frequency_hz = _frequency_of(w.conservative_mode, cons)
                 w.pred_level_db = median(p.sound_power_level_db for p in sp)
                 if math.isfinite(w.ref_frequency_hz):
                     near = [min(p.unstable, key=lambda u: abs(u.frequency_hz -
                                                               w.ref_frequency_hz))
                             for p in sp]
-                    w.pred_frequency_hz = median(u.frequency_hz for u in near)
                     w.pred_mode = _most_common(u.mode for u in near)
+                    w.pred_frequency_hz = _frequency_of(w.pred_mode, near)
         if w.reference is None:
             w.outcome = 'no reference'
         elif w.predicted is None:
