@@ -37,8 +37,8 @@ from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from rclpy.qos import qos_profile_sensor_data  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from squeal_ros.config import SquealConfig  # noqa: E402
-from squeal_ros.model import Kinematics  # noqa: E402
+from squeal_ros.config import SquealConfig, load_config  # noqa: E402
+from squeal_ros.model import Kinematics, Predictor  # noqa: E402
 from squeal_ros.ros import conversions as conv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -159,9 +159,9 @@ def test_installed_node_over_dds(workspace, monkeypatch, stop_cleanly):
                 spin_until(lambda: bool(modes), 1.0)
             assert modes, 'no squeal/modes from the installed node'
             msg = modes[-1]
-            assert len(msg.name) == 4
-            assert [round(f) for f in msg.position] == pytest.approx([165, 677, 1787, 3139],
-                                                                     abs=2)
+            library = Predictor(load_config(params)).predict()
+            assert list(msg.name) == [u.mode for u in library.unstable]
+            assert list(msg.position) == pytest.approx(list(library.frequencies_hz), abs=0.01)
             assert all(v > 0 for v in msg.velocity)
             assert (msg.header.stamp.sec, msg.header.stamp.nanosec) in sent  # input stamp
 

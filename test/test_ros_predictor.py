@@ -119,11 +119,11 @@ class Harness:
                     return st
         return None
 
-    def set_params(self, **values):
+    def set_params(self, timeout=5.0, **values):
         assert self.params.wait_for_services(5.0)
         fut = self.params.set_parameters([Parameter(k.replace('__', '.'), value=v)
                                           for k, v in values.items()])
-        assert self.spin_until(fut.done)
+        assert self.spin_until(fut.done, timeout)
         return fut.result().results
 
     def close(self):

@@ -18,8 +18,8 @@ from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
-from squeal_ros.config import SquealConfig  # noqa: E402
-from squeal_ros.model import Kinematics  # noqa: E402
+from squeal_ros.config import SquealConfig, load_config  # noqa: E402
+from squeal_ros.model import Kinematics, Predictor  # noqa: E402
 from squeal_ros.ros import conversions as conv  # noqa: E402
 
 from installed import installed_executable, missing_reason  # noqa: E402
@@ -81,11 +81,13 @@ def test_process_over_dds(predictor_process, monkeypatch, stop_cleanly):
             raise AssertionError('no prediction from the subprocess')
 
         got = predict()
-        assert [round(f) for f in got] == pytest.approx([165, 677, 1787, 3139], abs=2)
+        library = Predictor(load_config(os.path.join(ROOT, 'config', 'benchmark.yaml')))
+        assert got == pytest.approx(list(library.predict().frequencies_hz), abs=0.01)
 
         params = AsyncParameterClient(node, f'{NS}/squeal_predictor')
         assert params.wait_for_services(10.0)
-        fut = params.set_parameters([Parameter('friction.law', value='constant'),
+        # every modal damping x 50: no mode can squeal
+        fut = params.set_parameters([Parameter('wheel.damping_scale', value=50.0),
                                      Parameter('kinematics.normal_load', value=-1.0)])
         assert spin_until(fut.done, 10.0)
         res = fut.result().results

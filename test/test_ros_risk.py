@@ -64,12 +64,12 @@ def test_alarm_follows_the_probability_threshold(risky):
     kin = Kinematics.from_config(with_values(SquealConfig(),
                                              {'kinematics.angle_of_attack': 0.01}).kinematics)
     _, ref = _reference()
-    assert risky.set_params(alarm__probability_threshold=min(1.0, ref.probability + 0.05))[0] \
+    assert risky.set_params(timeout=60, alarm__probability_threshold=min(1.0, ref.probability + 0.05))[0] \
         .successful
     risky.predict(kin=kin, timeout=60)
     assert risky.spin_until(lambda: risky.alarms and not risky.alarms[-1].data, 60)
     assert risky.node.last_prediction.squeal  # the deterministic prediction squeals
-    assert risky.set_params(alarm__probability_threshold=ref.probability - 0.05)[0].successful
+    assert risky.set_params(timeout=60, alarm__probability_threshold=ref.probability - 0.05)[0].successful
     risky.predict(kin=kin, timeout=60)
     assert risky.spin_until(lambda: risky.alarms and risky.alarms[-1].data, 60)
     assert risky.spin_until(lambda: (st := risky.status("risk")) is not None

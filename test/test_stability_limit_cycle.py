@@ -294,3 +294,26 @@ def test_two_mode_flutter_closed_form(f2):
     assert pred.spurious_roots == 0
     assert u.growth_rate_per_s == pytest.approx(s[0].real, rel=1e-4)
     assert u.root_frequency_hz == pytest.approx(s[0].imag / (2 * math.pi), rel=1e-6)
+
+
+@pytest.mark.parametrize('law', ['falling', 'constant'])
+def test_held_rail_roots_with_far_modes_held_equal_the_full_problem(law):
+    # the FE wheel (28 modes, coupled at every contact): holding the modes outside a factor
+    # 1.5 of each crossing at their mobility there moves the growing root by far less than
+    # the distance between modes (docs/model.md §7.4), and the predicted roots are unchanged
+    from squeal_ros.model.coupled_roots import held_rail_roots
+    p = Predictor(with_values(SquealConfig(), {'track.model': 'continuous',
+                                               'friction.law': law}))
+    pred = p.predict()
+    op = p.operating_point()
+    cp, m, lin = op.contact.point, p.modes, op.linearisation
+    wc = 2 * math.pi * np.array([u.frequency_hz for u in pred.unstable])
+    rail = p.system.rail_yz(1j * wc)
+    kB = lin.s0 * lin.mu_N
+    banded = held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc)
+    full = held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc, band=np.inf)
+    ok = np.isfinite(full)
+    assert wc.size and ok.sum() >= 1
+    assert np.array_equal(np.isfinite(banded), ok)
+    assert np.all(np.abs(banded[ok] - full[ok]) < 2e-3 * wc[ok])
+    assert all(math.isfinite(u.growth_rate_per_s) for u in pred.unstable)

@@ -60,9 +60,12 @@ def test_constant_friction_couples_through_the_fe_cross_mobility():
     assert near and abs(near[0].frequency_hz - 657.0) < 5.0
 
 
-def test_growth_rates_are_lower_than_the_placeholder():
+def test_growth_rates_are_lower_than_the_ring_wheel():
+    # the FE modal masses at the tread are larger than the ring wheel's half tyre mass
+    from wheels import RING_WHEEL
     fe = {u.mode: u.growth_rate_per_s for u in run('continuous', 'falling').unstable}
     ph = {u.mode: u.growth_rate_per_s for u in Predictor(with_values(
-        SquealConfig(), {'friction.law': 'falling'})).predict().unstable}
+        SquealConfig(), {'friction.law': 'falling',
+                         'wheel.modes_file': RING_WHEEL})).predict().unstable}
     for mode in ('0L2', '0L3', '0L4'):
         assert fe[mode] < 0.8 * ph[mode]

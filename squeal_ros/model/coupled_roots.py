@@ -22,48 +22,66 @@ import numpy as np
 from scipy.linalg import eig
 
 from .mobility import ContactPoint, rotate_rail
+from .wheel import modal_response
 
 
 def held_rail_roots(omega_r: np.ndarray, zeta_r: np.ndarray, cp: ContactPoint, c,
                     kB, rail_yz: tuple, omega_c: np.ndarray,
-                    max_distance: float = 0.5) -> np.ndarray:
+                    max_distance: float = 0.5, band: float = 1.5) -> np.ndarray:
     """Per crossing, the most unstable root of the held-rail problem near it [1/s].
 
     ``rail_yz``: rail (lateral, vertical, cross) mobilities [s/kg] at the crossings
     ``omega_c`` [rad/s] (arrays of their length); ``c`` [N s/m] and ``kB`` = s0 mu_N [-]
-    the linearised creep law (scalars, or one per crossing).  The root kept is the one with the largest real part among
-    the roots with Im s > 0 within ``max_distance`` omega_c of i omega_c (NaN if none);
-    among them, those whose frequency is nearest to the crossing (within 2 % of omega_c of
-    the nearest) are preferred, so that of two flutter twins the growing one is returned:
-    a Newton start for :func:`.stability.complex_roots`.
+    the linearised creep law (scalars, or one per crossing).  The root kept is the one with
+    the largest real part among the roots with Im s > 0 within ``max_distance`` omega_c of
+    i omega_c (NaN if none); among them, those whose frequency is nearest to the crossing
+    (within 2 % of omega_c of the nearest) are preferred, so that of two flutter twins the
+    growing one is returned: a Newton start for :func:`.stability.complex_roots`.
+
+    Only the wheel modes within a factor ``band`` of omega_c are modal coordinates; the
+    others, whose resonances lie far outside the window searched, are held at their
+    mobility at i omega_c with the rail (docs/model.md §7.4), which keeps the eigenproblem
+    small for a wheel with many modes (an FE wheel).
     """
-    n = omega_r.size
-    m = 2 * n + 2
     tt, tn, nn = rotate_rail(*rail_yz, cp.contact_angle)
-    A = np.zeros((m, m), dtype=complex)
-    B = np.zeros((m, m))
-    iq, ip, it, i_n = slice(0, n), slice(n, 2 * n), 2 * n, 2 * n + 1
-    A[iq, ip] = np.eye(n)
-    A[ip, iq] = -np.diag(omega_r ** 2)
-    A[ip, ip] = -np.diag(2.0 * zeta_r * omega_r)
-    A[ip, it] = cp.phi_t
-    A[ip, i_n] = cp.phi_n
-    A[i_n, ip] = cp.phi_n
-    B[iq, iq] = np.eye(n)
-    B[ip, ip] = np.eye(n)
-    B[i_n, i_n] = -1.0 / cp.k_n
     out = np.full(omega_c.size, np.nan + 1j * np.nan)
     c = np.broadcast_to(np.asarray(c, dtype=float), omega_c.shape)
     kB = np.broadcast_to(np.asarray(kB, dtype=float), omega_c.shape)
     for j, wc in enumerate(omega_c):
-        A[it, ip] = -c[j] * cp.phi_t
-        B[it, it] = c[j] / cp.k_t
-        A[i_n, it], A[i_n, i_n] = tn[j], nn[j]
-        A[it, it], A[it, i_n] = 1.0 - c[j] * tt[j], -c[j] * tn[j] + kB[j]
-        s = eig(A, B, right=False)
+        near = (omega_r >= wc / band) & (omega_r <= wc * band)
+        far = modal_response(np.array([1j * wc]), omega_r[~near], zeta_r[~near])[:, 0]
+        ft, fn = cp.phi_t[~near], cp.phi_n[~near]
+        held = (tt[j] + ft * ft @ far, tn[j] + ft * fn @ far, nn[j] + fn * fn @ far)
+        s = _held_roots(omega_r[near], zeta_r[near], cp.phi_t[near], cp.phi_n[near],
+                        cp.k_t, cp.k_n, c[j], kB[j], held)
         s = s[np.isfinite(s) & (s.imag > 0) & (np.abs(s - 1j * wc) <= max_distance * wc)]
         if s.size:
             off = np.abs(s.imag - wc)
             s = s[off <= off.min() + 0.02 * wc]
             out[j] = s[np.argmax(s.real)]
     return out
+
+
+def _held_roots(omega_r, zeta_r, phi_t, phi_n, k_t, k_n, c, kB, held) -> np.ndarray:
+    """Eigenvalues s of the linear problem of the module docstring, with the held contact
+    mobility ``held`` = (R_tt, R_tn, R_nn) [s/kg]: generalised eigenproblem A x = s B x."""
+    r_tt, r_tn, r_nn = held
+    n = omega_r.size
+    m = 2 * n + 2
+    A = np.zeros((m, m), dtype=complex)
+    B = np.zeros((m, m))
+    iq, ip, it, i_n = slice(0, n), slice(n, 2 * n), 2 * n, 2 * n + 1
+    A[iq, ip] = np.eye(n)
+    A[ip, iq] = -np.diag(omega_r ** 2)
+    A[ip, ip] = -np.diag(2.0 * zeta_r * omega_r)
+    A[ip, it] = phi_t
+    A[ip, i_n] = phi_n
+    A[i_n, ip] = phi_n
+    A[it, ip] = -c * phi_t
+    A[i_n, it], A[i_n, i_n] = r_tn, r_nn
+    A[it, it], A[it, i_n] = 1.0 - c * r_tt, -c * r_tn + kB
+    B[iq, iq] = np.eye(n)
+    B[ip, ip] = np.eye(n)
+    B[i_n, i_n] = -1.0 / k_n
+    B[it, it] = c / k_t
+    return eig(A, B, right=False)
