@@ -157,3 +157,33 @@ def test_write_is_deterministic(tmp_path):
     write_modes_file(fe, a)
     write_modes_file(fe, b)
     assert a.read_text() == b.read_text()
+
+
+def test_cli_refuses_unusable_outputs_before_the_solve(tmp_path, capsys, monkeypatch):
+    import squeal_ros.cli.wheel_modes as mod
+    monkeypatch.setattr(mod, 'compute_modes', lambda *a, **k: pytest.fail('solved'))
+    blocker = tmp_path / 'file'
+    blocker.write_text('keep')
+    geo = str(DATA / 'monobloc_wheel_geometry.yaml')
+    for args, text in (([geo, '--out', str(blocker / 'm.yaml')], 'not a folder'),
+                       ([geo, '--out', str(tmp_path)], 'is a directory'),
+                       ([geo, '--out', str(tmp_path / 'm.yaml'), '--plot', str(blocker)],
+                        'exists and is not a folder')):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(args)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and text in err[0], err
+    assert blocker.read_text() == 'keep'
+
+
+def test_modes_file_replaces_a_planted_symlink(tmp_path):
+    # written to a temporary file and renamed: a symlink at --out is replaced, not followed
+    fe = compute_modes(_cone_ring(clamped=False), 8000.0, harmonics=2)
+    target = tmp_path / 'precious.txt'
+    target.write_text('keep')
+    link = tmp_path / 'modes.yaml'
+    link.symlink_to(target)
+    write_modes_file(fe, link)
+    assert target.read_text() == 'keep' and not link.is_symlink()
+    assert load_wheel_modes(link).labels

@@ -15,6 +15,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..output_paths import OutputError, prepare_output_dir
 from ..wheel_fe.export import contact_shapes, write_modes_file
 from ..wheel_fe.geometry import GeometryError, load_geometry
 from ..wheel_fe.modes import compute_modes
@@ -52,18 +53,22 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> None:
     args = build_parser().parse_args(argv)
     out = Path(args.out)
-    if out.is_dir():
-        fail(f'--out {out} is a directory')
+    try:  # refuse unusable output paths before the solve, not after it
+        if out.is_dir():
+            raise OutputError(f'--out {out} is a directory')
+        prepare_output_dir(out.parent, '--out')
+        if args.plot:
+            prepare_output_dir(args.plot, '--plot')
+    except OutputError as exc:
+        fail(str(exc))
     try:
         geometry = load_geometry(args.geometry)
         fe = compute_modes(geometry, args.max_frequency, args.harmonics, args.element_size,
                            progress=lambda msg: print(msg, file=sys.stderr, flush=True))
         contact = contact_shapes(fe)
         doc = write_modes_file(fe, out)
-    except (GeometryError, ValueError) as exc:
+    except (GeometryError, ValueError) as exc:  # OutputError is a ValueError
         fail(str(exc))
-    except OSError as exc:
-        fail(f'cannot write {out}: {exc}')
     print(f'wrote {out}: {len(doc["modes"])} modes ({fe.frequency.size} computed, '
           f'{fe.rigid_modes} free-body dropped) in {fe.solve_time:.1f} s', file=sys.stderr)
     plots = []

@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import __version__
 from ..model.wheel import parse_wheel_modes
+from ..output_paths import write_file
 from .geometry import GeometryError
 from .modes import FEModes
 
@@ -141,7 +142,7 @@ def write_modes_file(fe: FEModes, path: str | Path, header: str = '') -> dict:
                   f"    nodal_diameters: {m['nodal_diameters']}",
                   f"    frequency: {m['frequency']:.4f}", f"    damping: {m['damping']:.4e}",
                   f"    shape_t: {_fmt(m['shape_t'])}", f"    shape_n: {_fmt(m['shape_n'])}"]
-    Path(path).write_text('\n'.join(lines) + '\n')
+    write_file(path, '\n'.join(lines) + '\n', 'modes file')
     return doc
 
 
