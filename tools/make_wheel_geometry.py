@@ -21,20 +21,24 @@ OUT = ROOT / 'squeal_ros' / 'data' / 'resilient_tram_wheel_geometry.yaml'
 
 @dataclass(frozen=True)
 class TramWheel:
-    """Dimensions [m], moduli [Pa], densities [kg/m^3]; z toward the field side."""
+    """Dimensions [m], moduli [Pa], densities [kg/m^3]; z toward the field side.
+
+    Defaults are the prior estimates; the four marked [C] are replaced by the values fitted
+    in ``tools/calibrate_wheel.py`` (CALIBRATED, inside its RANGES).
+    """
 
     rolling_radius: float = 0.300      # paper, Table 1
-    tyre_thickness: float = 0.045      # tyre, running circle to bore [E: new tram tyres 40-60]
+    tyre_thickness: float = 0.045      # tyre, running circle to bore [C: 35-65 mm]
     tyre_back: float = -0.050          # z of the back (flange-side) face [E]
-    tyre_front: float = 0.050          # z of the field-side face [E: tyre width 100 mm]
-    flange_height: float = 0.020       # above the running circle [E: tram flanges 18-25 mm]
+    tyre_front: float = 0.050          # z of the field-side face [C: tyre width 80-135 mm]
+    flange_height: float = 0.020       # above the running circle [C: 18-28 mm]
     flange_root: float = -0.025        # z where the tread meets the flange [E]
     flange_tip: float = -0.040         # z of the flange tip [E]
     conicity: float = 1.0 / 40.0       # tread cone [E: usual 1:40]
     rubber_thickness: float = 0.010    # radial [E: 8-25 mm]
     rubber_back: float = -0.025        # z range of the rubber ring [E]
     rubber_front: float = 0.035
-    rubber_modulus: float = 30.0e6     # effective Young's modulus [E, see calibrate_wheel.py]
+    rubber_modulus: float = 30.0e6     # effective Young's modulus [C: 5-80 MPa]
     rubber_loss_factor: float = 0.10   # [E: natural rubber 0.05-0.2]
     rim_depth: float = 0.040           # radial depth of the wheel-centre rim [E]
     web_back: float = -0.0075          # web z range [E: 25 mm web]

@@ -6,17 +6,17 @@
 #
 # Dimensions (tools/make_wheel_geometry.py, TramWheel):
 #   rolling_radius = 0.3
-#   tyre_thickness = 0.04937 [C]
+#   tyre_thickness = 0.049 [C]
 #   tyre_back = -0.05
-#   tyre_front = 0.0671 [C]
-#   flange_height = 0.02
+#   tyre_front = 0.085 [C]
+#   flange_height = 0.028 [C]
 #   flange_root = -0.025
 #   flange_tip = -0.04
 #   conicity = 0.025
 #   rubber_thickness = 0.01
 #   rubber_back = -0.025
 #   rubber_front = 0.035
-#   rubber_modulus = 4.726e+07 [C]
+#   rubber_modulus = 5.81e+07 [C]
 #   rubber_loss_factor = 0.1
 #   rim_depth = 0.04
 #   web_back = -0.0075
@@ -34,27 +34,27 @@ element_size: 0.005
 damping_floor: 0.0
 materials:
   steel: {youngs_modulus: 2.1e+11, poisson_ratio: 0.3, density: 7850, loss_factor: 0.0002}
-  rubber: {youngs_modulus: 4.726e+07, poisson_ratio: 0.499, density: 1200, loss_factor: 0.1}
+  rubber: {youngs_modulus: 5.81e+07, poisson_ratio: 0.499, density: 1200, loss_factor: 0.1}
 regions:
-  - {name: flange back, material: steel, corners: [[0.25063, -0.05], [0.25063, -0.04], [0.32, -0.04], [0.316, -0.05]]}
-  - {name: flange, material: steel, corners: [[0.25063, -0.04], [0.25063, -0.025], [0.300625, -0.025], [0.32, -0.04]]}
-  - {name: tyre field side, material: steel, corners: [[0.25063, 0.035], [0.25063, 0.0671], [0.298322, 0.0671], [0.299125, 0.035]]}
-  - {name: tyre 1, material: steel, corners: [[0.25063, -0.025], [0.25063, -0.0075], [0.300187, -0.0075], [0.300625, -0.025]]}
-  - {name: rubber 1, material: rubber, element_size: 0.0025, corners: [[0.24063, -0.025], [0.25063, -0.025], [0.25063, -0.0075], [0.24063, -0.0075]]}
-  - {name: rim 1, material: steel, corners: [[0.20063, -0.025], [0.24063, -0.025], [0.24063, -0.0075], [0.20063, -0.0075]]}
-  - {name: tyre 2, material: steel, corners: [[0.25063, -0.0075], [0.25063, 0.0175], [0.299563, 0.0175], [0.300187, -0.0075]]}
-  - {name: rubber 2, material: rubber, element_size: 0.0025, corners: [[0.24063, -0.0075], [0.25063, -0.0075], [0.25063, 0.0175], [0.24063, 0.0175]]}
-  - {name: rim 2, material: steel, corners: [[0.20063, -0.0075], [0.24063, -0.0075], [0.24063, 0.0175], [0.20063, 0.0175]]}
-  - {name: tyre 3, material: steel, corners: [[0.25063, 0.0175], [0.25063, 0.035], [0.299125, 0.035], [0.299563, 0.0175]]}
-  - {name: rubber 3, material: rubber, element_size: 0.0025, corners: [[0.24063, 0.0175], [0.25063, 0.0175], [0.25063, 0.035], [0.24063, 0.035]]}
-  - {name: rim 3, material: steel, corners: [[0.20063, 0.0175], [0.24063, 0.0175], [0.24063, 0.035], [0.20063, 0.035]]}
-  - {name: web, material: steel, corners: [[0.12, -0.0075], [0.20063, -0.0075], [0.20063, 0.0175], [0.12, 0.0175]]}
+  - {name: flange back, material: steel, corners: [[0.251, -0.05], [0.251, -0.04], [0.328, -0.04], [0.324, -0.05]]}
+  - {name: flange, material: steel, corners: [[0.251, -0.04], [0.251, -0.025], [0.300625, -0.025], [0.328, -0.04]]}
+  - {name: tyre field side, material: steel, corners: [[0.251, 0.035], [0.251, 0.085], [0.297875, 0.085], [0.299125, 0.035]]}
+  - {name: tyre 1, material: steel, corners: [[0.251, -0.025], [0.251, -0.0075], [0.300187, -0.0075], [0.300625, -0.025]]}
+  - {name: rubber 1, material: rubber, element_size: 0.0025, corners: [[0.241, -0.025], [0.251, -0.025], [0.251, -0.0075], [0.241, -0.0075]]}
+  - {name: rim 1, material: steel, corners: [[0.201, -0.025], [0.241, -0.025], [0.241, -0.0075], [0.201, -0.0075]]}
+  - {name: tyre 2, material: steel, corners: [[0.251, -0.0075], [0.251, 0.0175], [0.299563, 0.0175], [0.300187, -0.0075]]}
+  - {name: rubber 2, material: rubber, element_size: 0.0025, corners: [[0.241, -0.0075], [0.251, -0.0075], [0.251, 0.0175], [0.241, 0.0175]]}
+  - {name: rim 2, material: steel, corners: [[0.201, -0.0075], [0.241, -0.0075], [0.241, 0.0175], [0.201, 0.0175]]}
+  - {name: tyre 3, material: steel, corners: [[0.251, 0.0175], [0.251, 0.035], [0.299125, 0.035], [0.299563, 0.0175]]}
+  - {name: rubber 3, material: rubber, element_size: 0.0025, corners: [[0.241, 0.0175], [0.251, 0.0175], [0.251, 0.035], [0.241, 0.035]]}
+  - {name: rim 3, material: steel, corners: [[0.201, 0.0175], [0.241, 0.0175], [0.241, 0.035], [0.201, 0.035]]}
+  - {name: web, material: steel, corners: [[0.12, -0.0075], [0.201, -0.0075], [0.201, 0.0175], [0.12, 0.0175]]}
   - {name: hub back, material: steel, corners: [[0.085, -0.06], [0.12, -0.06], [0.12, -0.0075], [0.085, -0.0075]]}
   - {name: hub, material: steel, corners: [[0.085, -0.0075], [0.12, -0.0075], [0.12, 0.0175], [0.085, 0.0175]]}
   - {name: hub front, material: steel, corners: [[0.085, 0.0175], [0.12, 0.0175], [0.12, 0.06], [0.085, 0.06]]}
 tread:
   # running surface: flange face, flange root, 1:40 cone to the field
-  profile: [[0.32, -0.04], [0.300625, -0.025], [0.2983225, 0.0671]]
+  profile: [[0.328, -0.04], [0.300625, -0.025], [0.297875, 0.085]]
   running_circle_z: 0.0
   contact_positions: [-0.03, -0.025, -0.02, -0.015, -0.01, -0.005, 0, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045]
 # hub bore clamped to the axle (taken as rigid) [E]
