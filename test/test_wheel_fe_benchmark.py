@@ -51,13 +51,15 @@ def test_falling_friction_rigid_track_reaches_table3_within_3_percent():
 
 
 def test_constant_friction_couples_through_the_fe_cross_mobility():
-    """The FE wheel has Y_nt != 0 at the nominal contact (no structural zero): constant
-    friction destabilises 0L3 on both tracks there (paper: rigid stable, 0L2 on the
-    continuous track); 20 mm toward the field side the continuous track gives 0L2."""
-    assert [u.mode for u in run('rigid', 'constant').unstable] == ['0L3']
+    """The FE wheel has Y_nt != 0 (no structural zero, unlike the placeholder): at the
+    nominal contact constant friction leaves the rigid track stable (as the paper); 20 mm
+    toward the field side the continuous track gives 0L2 at its mode (the paper's 678 Hz
+    constant-friction row)."""
+    assert [u.mode for u in run('rigid', 'constant').unstable] == []
     off = run('continuous', 'constant', **{'kinematics.lateral_contact_position': 0.02})
     near = [u for u in off.unstable if u.mode == '0L2']
-    assert near and abs(near[0].frequency_hz - 657.0) < 5.0
+    modes = load_wheel_modes(FE_MODES)
+    assert near and abs(near[0].frequency_hz - modes.frequency[modes.labels.index('0L2')]) < 5.0
 
 
 def test_growth_rates_are_lower_than_the_placeholder():
