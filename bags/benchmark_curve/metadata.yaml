@@ -23,12 +23,12 @@ rosbag2_bagfile_information:
   - duration:
       nanoseconds: 18750000000
     message_count: 602
-    path: bag_fe_now.mcap
+    path: benchmark_curve.mcap
     starting_time:
       nanoseconds_since_epoch: 1700000000000000000
   message_count: 602
   relative_file_paths:
-  - bag_fe_now.mcap
+  - benchmark_curve.mcap
   ros_distro: rosbags
   starting_time:
     nanoseconds_since_epoch: 1700000000000000000
