@@ -18,7 +18,7 @@ TABLE2_FALLING = {'0L1': 166.0, '0L2': 678.0, '0L3': 1787.0, '0L4': 3139.0}
 TABLE3_FALLING = {'0L1': 165.0, '0L2': 677.0, '0L3': 1787.0, '0L4': 3139.0}
 RING = {'wheel.modes_file': RING_WHEEL}
 # how close the calibrated FE wheel's axial modes come to Table 3 (docs/wheel_fe.md §9.1)
-FE_TOLERANCE = 0.035
+FE_TOLERANCE = 0.025
 
 
 def run(track, law, **extra):
@@ -76,17 +76,18 @@ def test_falling_friction_crossings_and_loop_gains(track):
 def test_fe_wheel_falling_friction_rows(track, table):
     # the bundled FE wheel, calibrated on its natural frequencies only (docs/wheel_fe.md §9.1):
     # falling friction destabilises each axial mode 0L1-0L4 near its natural frequency (the
-    # loop shifts a crossing by about the mode's damping ratio: 1.1 % for 0L1 with zeta 4 %,
-    # < 0.3 % for the others), which lies within FE_TOLERANCE of the paper's
-    # Tables 2 and 3; the FE wheel has more squealing modes than the four the paper lists
+    # loop shifts a crossing by about the mode's damping ratio, 1.1 % for 0L1 with zeta 4 %,
+    # and the stiff normal contact holds a mode with a normal component, +1.0 % for 0L3 on
+    # rigid track), within FE_TOLERANCE of the paper's Tables 2 and 3; the FE wheel has
+    # more squealing modes than the four the paper lists (docs/wheel_fe.md §9.2)
     pred = run(track, 'falling')
     modes = load_wheel_modes()
     got = {u.mode: u.frequency_hz for u in pred.unstable}
     for label in AXIAL:
         natural = modes.frequency[modes.labels.index(label)]
-        zeta = modes.damping[modes.labels.index(label)]
-        assert got[label] == pytest.approx(natural, rel=0.5 * zeta + 3e-3), label
+        assert got[label] == pytest.approx(natural, rel=0.015), label
         assert got[label] == pytest.approx(table[label], rel=FE_TOLERANCE), label
+    assert len(got) > len(AXIAL)
 
 
 @pytest.mark.parametrize('position', [0.0, 0.02, -0.02])
@@ -119,14 +120,18 @@ def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
 
 def test_amplitudes_are_slip_limited():
     # mono-harmonic power balance: peak slip amplitude at the steady slip V psi for the
-    # strongly unstable modes (docs/model.md §9.5; within 2 %: the normal-force modulation
+    # strongly unstable modes (docs/model.md §9.5; within 5 %: the normal-force modulation
     # of a mode with a normal component moves it either way); p-p = 2 x 0-pk
     pred = run('continuous', 'falling')
     v0 = pred.linearisation.v0
+    strong = [u for u in pred.unstable if u.growth_rate_per_s > 50]  # 0L3: 18 1/s
+    assert {'0L1', '0L2', '0L4'} <= {u.mode for u in strong}
+    for u in strong:
+        assert 0.95 < u.slip_amplitude_m_s / v0 < 1.05
+        if u.mode in AXIAL:  # the wheel's share of the slip (the rail moves at 0L0, 189 Hz)
+            assert 0.9 * v0 < u.amplitude_m_s < 1.05 * v0
     for u in pred.unstable:
-        assert 0.98 < u.slip_amplitude_m_s / v0 < 1.02
         assert u.amplitude_pp_m_s == pytest.approx(2 * u.amplitude_m_s)
-        assert 0.9 * v0 < u.amplitude_m_s < 1.05 * v0
         assert u.growth_rate_per_s > 0 and u.loop_gain > 1
     # sound power: higher modes radiate efficiently (sigma ~ 1), 0L1 far less (ka < 1)
     lw = {u.mode: u.sound_power_level_db for u in pred.unstable}
@@ -135,10 +140,15 @@ def test_amplitudes_are_slip_limited():
 
 
 def test_discrete_track_runs_and_keeps_modes():
-    # the discretely supported rail changes the rail mobility, not which wheel modes squeal
-    discrete = [u.mode for u in run('discrete', 'falling').unstable]
-    assert discrete == [u.mode for u in run('continuous', 'falling').unstable]
-    assert set(AXIAL) <= set(discrete)
+    # the discretely supported rail changes the rail mobility: the strongly unstable wheel
+    # modes (growth > 50 1/s on the continuous track) squeal on it too at the same
+    # frequencies (within 1 %, 0L0 at 189 Hz moves the rail most); the marginal 0L3 (18 1/s, coupled to the rail through its normal
+    # component) may not
+    discrete = {u.mode: u.frequency_hz for u in run('discrete', 'falling').unstable}
+    strong = [u for u in run('continuous', 'falling').unstable if u.growth_rate_per_s > 50]
+    assert {'0L1', '0L2', '0L4'} <= {u.mode for u in strong}
+    for u in strong:
+        assert discrete[u.mode] == pytest.approx(u.frequency_hz, rel=1e-2), u.mode
 
 
 def test_constant_friction_needs_cross_mobility():

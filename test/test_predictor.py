@@ -32,7 +32,11 @@ def test_limit_cycle_method_change_keeps_the_grid_and_contact_states():
     assert multi.omega is base.omega and multi.contacts is base.contacts
     a = multi.predict()
     assert freqs(a) == freqs(base.predict())
-    assert {u.limit_cycle_method for u in a.unstable} == {'multi'}
+    # a balance that does not converge keeps its mono result and says so in a note
+    mono = [u for u in a.unstable if u.limit_cycle_method == 'mono']
+    assert len(mono) < len(a.unstable)
+    for u in mono:
+        assert any(n.startswith(f'{u.mode} ') and 'did not converge' in n for n in a.notes)
 
 
 def test_contact_cache_is_keyed_by_load_and_position():

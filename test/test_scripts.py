@@ -7,6 +7,7 @@ in its own process group, on its own ROS_DOMAIN_ID, with the report in a tempora
 """
 
 import os
+import re
 import shutil
 import signal
 import stat
@@ -144,8 +145,10 @@ def test_demo_runs_to_the_report(tmp_path):
             proc.communicate()
     assert proc.returncode == 0, out
     for step in ('== starting the predictor', '== replaying', 'reached the end of the bag',
-                 '== offline validation', 'precision 1.000'):
+                 '== offline validation'):
         assert step in out, (step, out)
+    # the figures themselves are test_validation.py's
+    assert re.search(r'precision \d\.\d{3}  recall \d\.\d{3}  F1 \d\.\d{3}', out), out
     assert (tmp_path / 'report' / 'report.md').is_file()
     assert 'Traceback' not in out, out
     assert group_gone(proc.pid, 5.0)

@@ -302,8 +302,11 @@ def test_held_rail_roots_with_far_modes_held_equal_the_full_problem(law):
     # 1.5 of each crossing at their mobility there moves the growing root by far less than
     # the distance between modes (docs/model.md §7.4), and the predicted roots are unchanged
     from squeal_ros.model.coupled_roots import held_rail_roots
+    # (constant friction: 20 mm toward the field side, where 0L2 squeals)
+    y = 0.02 if law == 'constant' else 0.0
     p = Predictor(with_values(SquealConfig(), {'track.model': 'continuous',
-                                               'friction.law': law}))
+                                               'friction.law': law,
+                                               'kinematics.lateral_contact_position': y}))
     pred = p.predict()
     op = p.operating_point()
     cp, m, lin = op.contact.point, p.modes, op.linearisation
