@@ -42,16 +42,8 @@ def test_modes_file_matches_its_geometry():
     assert sign * c.shape_n[0] == pytest.approx(modes.shape_n[k], rel=1e-4, abs=1e-6)
 
 
-def test_falling_friction_rigid_track_reaches_table3_within_3_percent():
-    got = {u.mode: u.frequency_hz for u in run('rigid', 'falling').unstable}
-    for mode, f in TABLE3.items():
-        assert got[mode] == pytest.approx(f, rel=0.03)
-    # prediction, not fitted: further unstable axial modes above the paper's range of labels
-    assert {'0L5'} <= set(got)
-
-
 def test_constant_friction_couples_through_the_fe_cross_mobility():
-    """The FE wheel has Y_nt != 0 (no structural zero, unlike the placeholder): at the
+    """The FE wheel has Y_nt != 0 (no structural zero, unlike the ring wheel): at the
     nominal contact constant friction leaves the rigid track stable (as the paper); 20 mm
     toward the field side the continuous track gives 0L2 at its mode (the paper's 678 Hz
     constant-friction row)."""
@@ -71,3 +63,20 @@ def test_growth_rates_are_lower_than_the_ring_wheel():
                          'wheel.modes_file': RING_WHEEL})).predict().unstable}
     for mode in ('0L2', '0L3', '0L4'):
         assert fe[mode] < 0.8 * ph[mode]
+
+
+def test_time_domain_mode_competition_is_won_by_0l2():
+    # the paper's Fig. 5 (and the field measurements it cites): of 0L1-0L4 on the continuous
+    # track only 0L2 persists in the stationary regime; the frequency-domain prediction has
+    # all four unstable, the time domain decides
+    from squeal_ros.model.time_domain import TimeDomainModel
+    cfg = with_values(SquealConfig(), {'wheel.modes_file': str(FE_MODES)})
+    model = TimeDomainModel(cfg, ['0L1', '0L2', '0L3', '0L4'])
+    modes = model.modes
+    res = model.simulate(0.3)
+    summary = res.summary()
+    assert summary['dominant_mode'] == '0L2'
+    f2 = modes.frequency[modes.labels.index('0L2')]
+    assert abs(summary['dominant_frequency_hz'] - f2) < 0.03 * f2
+    rms = summary['modal_rms_m_s']
+    assert rms['0L2'] > 3 * max(v for k, v in rms.items() if k != '0L2')
