@@ -161,9 +161,6 @@ def crossing_roots(system: SystemMobility, state: ContactState, at: LoopAt, c: n
         at.A - phi_r * phi_r * at.H[imode, np.arange(wc.size)]
     starts = [single_mode_roots(modes.omega[imode], modes.damping[imode], phi_r, c, residual)]
     taylor = at.taylor
-    if state.coupled:  # two coupled modes can flutter: start on the growing twin (§7.4)
-        starts.append(held_rail_roots(modes.omega, modes.damping, cp, c, kB,
-                                      tuple(taylor[:, :, 0]), wc))
 
     def G_near(s, idx):
         # rail continued by its Taylor polynomial about the crossing each point belongs to
@@ -173,4 +170,21 @@ def crossing_roots(system: SystemMobility, state: ContactState, at: LoopAt, c: n
         A, B0 = loop_terms(*system.total(s, cp, rail=rail))
         return c[idx] * A + kB[idx] * B0
 
-    return complex_roots(G_near, wc, min_omega, starts, guesses=guesses)
+    roots, n_spurious, slopes = complex_roots(G_near, wc, min_omega, starts, guesses=guesses)
+    # two coupled modes can flutter: where Newton found no growing root near the crossing
+    # (it may have reached the decaying twin, or a root of a neighbouring crossing), start
+    # again with the growing twin of the held-rail problem among the starts (§7.4)
+    far = ~(roots.real > 0) | ~(np.abs(roots.imag - wc) <= 0.02 * wc)
+    again = np.flatnonzero(far) if state.coupled else np.zeros(0, int)
+    if again.size:
+        twin = held_rail_roots(modes.omega, modes.damping, cp, c[again], kB[again],
+                               tuple(taylor[:, again, 0]), wc[again])
+
+        def G_again(s, idx):
+            return G_near(s, again[idx])
+
+        r, _, sl = complex_roots(G_again, wc[again], min_omega,
+                                 [x[again] for x in starts] + [twin])
+        roots[again], slopes[again] = r, sl
+        n_spurious = int(np.count_nonzero(np.isnan(roots)))
+    return roots, n_spurious, slopes
