@@ -3,6 +3,7 @@
 Single wheel modes, short runs: the whole file takes ~15 s on 2 cores.
 """
 
+import dataclasses
 import json
 import math
 
@@ -212,3 +213,18 @@ def test_lsoda_agrees_with_rk45(capsys):
     assert b['stationary_velocity_0pk_m_s'] == pytest.approx(a['stationary_velocity_0pk_m_s'],
                                                              rel=2e-3)
     assert b['energy']['imbalance'] < 0.01
+
+
+def test_an_overshooting_build_up_is_not_a_decay(rigid_run):
+    # a limit cycle reached within the first tenth of the run, with an overshoot above the
+    # level it settles to, is a limit cycle (time to it: the first arrival), not a decay
+    res, _ = rigid_run
+    t = res.t
+    v = np.where(t < 0.01, 1e-3 * np.exp(t * math.log(400.0) / 0.01),
+                 0.2 + 0.2 * np.exp(-(t - 0.01) / 0.005)) * np.sin(2 * math.pi * 660.0 * t)
+    over = dataclasses.replace(res, wheel_velocity_t=v)
+    assert over.growth() < 1.0 and not over.decays
+    assert 0.009 < over.time_to_limit_cycle() < 0.012
+    dying = dataclasses.replace(res, wheel_velocity_t=1e-3 * np.exp(-50 * t) *
+                                np.sin(2 * math.pi * 660.0 * t))
+    assert dying.decays and math.isnan(dying.time_to_limit_cycle())

@@ -151,8 +151,12 @@ class SimulationResult:
     @property
     def decays(self) -> bool:
         """Whether the vibration dies out: the envelope of the last tenth of the run is below
-        that of the first tenth (:meth:`growth` < 1); then there is no limit cycle."""
-        return self.growth() < 1.0
+        the perturbation's, that of the first 5 ms window; then there is no limit cycle.
+        (Not :meth:`growth` < 1: a fast build-up can overshoot within the first tenth and
+        settle lower, as the FE wheel's mode competition does.)"""
+        te, ve = self.envelope()
+        n = max(ve.size // 10, 1)
+        return float(np.max(ve[-n:])) < float(ve[0])
 
     def time_to_limit_cycle(self, fraction: float = 0.9) -> float:
         """First time the envelope reaches ``fraction`` of its stationary level [s] (NaN if
