@@ -20,7 +20,8 @@ def _points(k0, law, n=24, seed=3):
     rng = np.random.default_rng(seed)
     kins = [Kinematics(k0.rolling_speed * (0.8 + 0.4 * rng.random()),
                        0.004 + 0.05 * rng.random(), 25.0, 5e4 if i % 3 else 4.5e4,
-                       0.0 if i % 2 else 0.006, k0.contact_angle, 0.0) for i in range(n)]
+                       (0.0, 0.006, 0.02, 0.006)[i % 4], k0.contact_angle, 0.0)
+            for i in range(n)]
     frs = [FrictionState(law, 0.15 + 0.4 * rng.random(), 0.3 + 0.6 * rng.random(), 5.0)
            for _ in range(n)]
     return kins, frs
@@ -57,7 +58,10 @@ def test_batch_equals_scalar(law, sets):
                 else:
                     assert b == pytest.approx(a, rel=TOL.get(name, 1e-5), abs=1e-12), (i, name)
         assert batch.squeal[i] == ref.squeal
-    assert n_unstable > 0 or law == 'constant'
+    # the comparison covers instabilities; constant friction on the rotated rigid contact is
+    # stable at every point
+    rigid_constant = law == 'constant' and sets.get('track.model') == 'rigid'
+    assert (n_unstable > 0) != rigid_constant
     # the operating points cover contacts with and without tangential-normal coupling: the
     # ring wheel has none at its running circle; the FE wheel and a rotated contact always do
     assert coupled == ({False, True} if sets == RING else {True})

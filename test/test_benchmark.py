@@ -90,7 +90,7 @@ def test_fe_wheel_falling_friction_rows(track, table):
     assert len(got) > len(AXIAL)
 
 
-@pytest.mark.parametrize('position', [0.0, 0.02, -0.02])
+@pytest.mark.parametrize('position', [0.0, 0.02, 0.03, -0.02])
 def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
     # constant friction saturates the contact (c ~ 0): the loop is the friction coupling
     # alone, and on rigid track the normal contact spring k_n is real, so a single mode
@@ -98,7 +98,8 @@ def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
     # (wheel modes held by k_n, the friction coupling s0 mu phi_t on the normal force):
     # s^2 + 2 zeta w s + w^2 + k_n phi_n (phi_n - s0 mu phi_t)^T = 0; the predicted
     # instabilities are exactly its growing roots, for the FE wheel (whose modes have a
-    # normal component at every position)
+    # normal component at the contact): none at the nominal position (Table 3: none) and
+    # toward the flange, 0L3 from 20 mm toward the field side (docs/wheel_fe.md §9.2)
     p = Predictor(with_values(SquealConfig(), {
         'track.model': 'rigid', 'friction.law': 'constant',
         'kinematics.lateral_contact_position': position}))
@@ -116,6 +117,7 @@ def test_constant_friction_rigid_track_is_mode_coupling_alone(position):
     assert got.size == s.size
     assert got.imag == pytest.approx(s.imag, rel=1e-6)
     assert got.real == pytest.approx(s.real, rel=1e-3, abs=1e-3)
+    assert (got.size > 0) == (position >= 0.02)
 
 
 def test_amplitudes_are_slip_limited():

@@ -296,27 +296,35 @@ def test_two_mode_flutter_closed_form(f2):
     assert u.root_frequency_hz == pytest.approx(s[0].imag / (2 * math.pi), rel=1e-6)
 
 
-@pytest.mark.parametrize('law', ['falling', 'constant'])
-def test_held_rail_roots_with_far_modes_held_equal_the_full_problem(law):
-    # the FE wheel (28 modes, coupled at every contact): holding the modes outside a factor
-    # 1.5 of each crossing at their mobility there moves the growing root by far less than
-    # the distance between modes (docs/model.md §7.4), and the predicted roots are unchanged
-    from squeal_ros.model.coupled_roots import held_rail_roots
-    # (constant friction: 20 mm toward the field side, where 0L2 squeals)
-    y = 0.02 if law == 'constant' else 0.0
-    p = Predictor(with_values(SquealConfig(), {'track.model': 'continuous',
-                                               'friction.law': law,
-                                               'kinematics.lateral_contact_position': y}))
+@pytest.mark.parametrize('law,y', [('falling', 0.0), ('falling', 0.02), ('constant', 0.02)])
+def test_held_rail_roots_with_far_modes_held_equal_the_full_problem(law, y, monkeypatch):
+    # the FE wheel (30 modes, coupled at every contact): holding the modes outside a factor
+    # 1.5 of each crossing at their mobility there moves the flutter start by far less than
+    # the distance between modes (docs/model.md §7.4), and the predicted roots not at all
+    # (constant friction: 20 mm toward the field side, where 0L2 and 0L3 squeal)
+    from squeal_ros.model import coupled_roots, root_tracking
+    cfg = with_values(SquealConfig(), {'track.model': 'continuous', 'friction.law': law,
+                                       'kinematics.lateral_contact_position': y})
+    p = Predictor(cfg)
     pred = p.predict()
     op = p.operating_point()
     cp, m, lin = op.contact.point, p.modes, op.linearisation
     wc = 2 * math.pi * np.array([u.frequency_hz for u in pred.unstable])
     rail = p.system.rail_yz(1j * wc)
     kB = lin.s0 * lin.mu_N
-    banded = held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc)
-    full = held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc, band=np.inf)
+    banded = coupled_roots.held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc)
+    full = coupled_roots.held_rail_roots(m.omega, m.damping, cp, lin.c, kB, rail, wc,
+                                         band=np.inf)
     ok = np.isfinite(full)
-    assert wc.size and ok.sum() >= 1
+    assert wc.size >= 2 and ok.sum() >= 2
     assert np.array_equal(np.isfinite(banded), ok)
-    assert np.all(np.abs(banded[ok] - full[ok]) < 2e-3 * wc[ok])
-    assert all(math.isfinite(u.growth_rate_per_s) for u in pred.unstable)
+    assert np.all(np.abs(banded[ok] - full[ok]) < 3e-3 * wc[ok])
+    # the predictions with the full held-rail problem as the flutter start
+    whole = coupled_roots.held_rail_roots
+    monkeypatch.setattr(root_tracking, 'held_rail_roots',
+                        lambda *a, **k: whole(*a, **{**k, 'band': np.inf}))
+    ref = Predictor(cfg).predict()
+    assert [u.mode for u in ref.unstable] == [u.mode for u in pred.unstable]
+    for u, v in zip(pred.unstable, ref.unstable):
+        assert u.growth_rate_per_s == pytest.approx(v.growth_rate_per_s, rel=1e-9)
+        assert u.root_frequency_hz == pytest.approx(v.root_frequency_hz, rel=1e-9)

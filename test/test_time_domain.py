@@ -196,7 +196,7 @@ def test_cli_reports_a_decaying_run(tmp_path, capsys):
 
 def test_cli_rejects_unknown_mode(capsys):
     with pytest.raises(SystemExit) as exc:
-        simulate_main(['--modes', 'XX9', '--duration', '0.01'])
+        simulate_main(['--modes', 'XX9', '--duration', '0.05'])
     assert exc.value.code == 2
     assert 'XX9' in capsys.readouterr().err
 
@@ -228,3 +228,11 @@ def test_an_overshooting_build_up_is_not_a_decay(rigid_run):
     dying = dataclasses.replace(res, wheel_velocity_t=1e-3 * np.exp(-50 * t) *
                                 np.sin(2 * math.pi * 660.0 * t))
     assert dying.decays and math.isnan(dying.time_to_limit_cycle())
+
+
+def test_cli_refuses_a_run_too_short_to_analyse(capsys):
+    with pytest.raises(SystemExit) as exc:
+        simulate_main(['--modes', MODE, '--duration', '0.004'])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'at least 0.02 s' in err[0]

@@ -26,6 +26,8 @@ from .common import add_config_arguments, config_from_args, fail
 from ..output_paths import (OutputError, csv_text, pipe_safe, prepare_output_dir,
                            write_file)
 
+MIN_DURATION_S = 0.02  # [s]: four 5 ms envelope windows (SimulationResult.envelope)
+
 
 def _window(text: str) -> tuple:
     try:
@@ -155,8 +157,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             prepare_output_dir(args.out, '--out')
         except OutputError as exc:
             fail(str(exc))
-    if not args.duration > 0:
-        fail('--duration must be > 0')
+    if not args.duration >= MIN_DURATION_S:
+        fail(f'--duration must be at least {MIN_DURATION_S:g} s (the analysis uses 5 ms '
+             f'envelope windows and tenths of the run)')
     if not args.sample_rate > 0:
         fail('--sample-rate must be > 0')
     try:

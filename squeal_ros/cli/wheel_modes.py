@@ -53,16 +53,16 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> None:
     args = build_parser().parse_args(argv)
     out = Path(args.out)
-    try:  # refuse unusable output paths before the solve, not after it
+    try:  # a bad geometry or an unusable output path is refused before the solve
+        geometry = load_geometry(args.geometry)
         if out.is_dir():
             raise OutputError(f'--out {out} is a directory')
         prepare_output_dir(out.parent, '--out')
         if args.plot:
             prepare_output_dir(args.plot, '--plot')
-    except OutputError as exc:
+    except (GeometryError, OutputError) as exc:
         fail(str(exc))
     try:
-        geometry = load_geometry(args.geometry)
         fe = compute_modes(geometry, args.max_frequency, args.harmonics, args.element_size,
                            progress=lambda msg: print(msg, file=sys.stderr, flush=True))
         contact = contact_shapes(fe)

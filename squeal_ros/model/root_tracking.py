@@ -153,6 +153,11 @@ def crossing_roots(system: SystemMobility, state: ContactState, at: LoopAt, c: n
     -------
     roots, n_spurious, slopes
         As :func:`.stability.complex_roots`.
+
+    On a coupled contact, the crossings whose root is not growing or lies more than 2 % of
+    omega_c from it are solved a second time with the held-rail flutter starts
+    (:func:`.coupled_roots.held_rail_roots`) added; continuation guesses are not used there
+    (a coupled contact has none, §7.5).
     """
     cp, wc, imode = state.point, at.w, at.imode
     phi_r = cp.phi_t[imode]
@@ -185,6 +190,7 @@ def crossing_roots(system: SystemMobility, state: ContactState, at: LoopAt, c: n
 
         r, _, sl = complex_roots(G_again, wc[again], min_omega,
                                  [x[again] for x in starts] + [twin])
-        roots[again], slopes[again] = r, sl
+        found = np.isfinite(r)  # keep a first-pass root where the second pass found none
+        roots[again[found]], slopes[again[found]] = r[found], sl[found]
         n_spurious = int(np.count_nonzero(np.isnan(roots)))
     return roots, n_spurious, slopes

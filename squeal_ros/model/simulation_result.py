@@ -145,6 +145,9 @@ class SimulationResult:
         """Running max of |wheel_velocity_t| over non-overlapping windows (times, values)."""
         n = max(int(round(window_s * self.sample_rate)), 1)
         m = self.t.size // n
+        if m == 0:
+            raise ValueError(f'the run ({self.duration:g} s) is shorter than one envelope '
+                             f'window ({window_s:g} s)')
         v = np.abs(self.wheel_velocity_t[:m * n]).reshape(m, n).max(axis=1)
         return self.t[:m * n].reshape(m, n)[:, -1], v
 
