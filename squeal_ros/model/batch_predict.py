@@ -9,7 +9,8 @@ once over all points (docs/risk.md §1):
    are the cached zeros of Im Ytt, unstable where c Re Ytt > 1; with coupling, the signs
    of Im G = c Im A + s0 mu_N Im B0 on the grid are bounded over the whole batch from the
    corners of its (c, s0 mu_N) box, so only the grid intervals where some point can change
-   sign are evaluated per point, then refined per bracket;
+   sign are searched, for the points whose s0 mu_N / c lies in each interval's range
+   (``sign_changes``), then refined per bracket;
 3. complex roots by vectorised Newton from the single-mode starts (the code of one update,
    ``root_tracking.crossing_roots``, with a loop per crossing);
 4. first-harmonic balance frequencies, limit-cycle amplitudes (one creep law per row) and
@@ -32,6 +33,7 @@ from .limit_cycle import CreepRows, saturation_slip, solve_amplitude_rows
 from .mobility import loop_terms
 from .root_tracking import crossing_roots
 from .roots import bracketed_roots
+from .sign_changes import sign_changes
 from .stability import attribute_modes
 
 TWO_PI = 2.0 * math.pi
@@ -163,23 +165,23 @@ def _coupled_crossings(predictor, st, c: np.ndarray, kB: np.ndarray, min_gain: f
     n = c.size
     if k.size == 0:
         return np.zeros(0, int), np.zeros(0), np.zeros(0), np.zeros(n, int)
-    im0 = c[:, None] * st.A.imag[k] + kB[:, None] * st.B0.imag[k]
-    im1 = c[:, None] * st.A.imag[k + 1] + kB[:, None] * st.B0.imag[k + 1]
+    A, B0 = st.A[k], st.B0[k]
+    A1, B1 = st.A[k + 1], st.B0[k + 1]
 
-    def at_zero(sel):
-        """(pair, interval, t, Re G interpolated at the zero of Im G) of a sign change."""
-        p, q = np.nonzero(sel)
-        a, b = im0[p, q], im1[p, q]
+    def at_zero(falling):
+        """(pair, interval, Im G at its two nodes, Re G interpolated at the zero of Im G)."""
+        z = sign_changes(A.imag, A1.imag, B0.imag, B1.imag, c, kB, falling)
+        p, q, a, b = z.point, z.interval, z.f0, z.f1
         t = a / (a - b)
-        re0 = c[p] * st.A.real[k[q]] + kB[p] * st.B0.real[k[q]]
-        re1 = c[p] * st.A.real[k[q] + 1] + kB[p] * st.B0.real[k[q] + 1]
-        return p, q, t, re0 + t * (re1 - re0)
+        re0 = c[p] * A.real[q] + kB[p] * B0.real[q]
+        re1 = c[p] * A1.real[q] + kB[p] * B1.real[q]
+        return p, q, a, b, re0 + t * (re1 - re0), t
 
-    p_up, _, _, re_up = at_zero((im0 < 0) & (im1 >= 0))
+    p_up, _, _, _, re_up, _ = at_zero(falling=False)
     up_count = np.bincount(p_up[re_up > 1.0], minlength=n)
-    pair, j, t, re_zero = at_zero((im0 > 0) & (im1 <= 0))
+    pair, j, im0, im1, re_zero, t = at_zero(falling=True)
     pre = re_zero > 0.5 * min_gain
-    pair, j, t, re_zero = pair[pre], j[pre], t[pre], re_zero[pre]
+    pair, j, im0, im1, re_zero, t = pair[pre], j[pre], im0[pre], im1[pre], re_zero[pre], t[pre]
     if pair.size == 0:
         return pair, np.zeros(0), np.zeros(0), up_count
     if not exact:
@@ -187,7 +189,8 @@ def _coupled_crossings(predictor, st, c: np.ndarray, kB: np.ndarray, min_gain: f
         grid_w = grid[k[j]] + t * (grid[k[j] + 1] - grid[k[j]])
         doubt = np.abs(grid_re - min_gain) < NEAR_THRESHOLD * abs(min_gain)
         wd, pd, red = _coupled_crossings_refined(predictor, st, c, kB, min_gain, k,
-                                                 pair[doubt], j[doubt], im0, im1)
+                                                 pair[doubt], j[doubt], im0[doubt],
+                                                 im1[doubt])
         sure = ~doubt & (grid_re > min_gain)
         out_pair = np.concatenate([pair[sure], pd])
         order = np.argsort(out_pair, kind='stable')
@@ -199,9 +202,9 @@ def _coupled_crossings(predictor, st, c: np.ndarray, kB: np.ndarray, min_gain: f
 
 
 def _coupled_crossings_refined(predictor, st, c, kB, min_gain, k, pair, j, im0, im1):
-    """The brackets (pair, j) of :func:`_coupled_crossings` refined on the exact loop
-    (the bracketed search of ``find_crossings``): (w_c, pair, Re G) of those above
-    ``min_gain``."""
+    """The brackets (pair, j) of :func:`_coupled_crossings`, with Im G ``im0``, ``im1`` at
+    their ends, refined on the exact loop (the bracketed search of ``find_crossings``):
+    (w_c, pair, Re G) of those above ``min_gain``."""
     cp, grid = st.point, st.omega
     cb, kb = c[pair], kB[pair]
     re = np.full(pair.size, np.nan)
@@ -212,7 +215,7 @@ def _coupled_crossings_refined(predictor, st, c, kB, min_gain, k, pair, j, im0, 
         re[idx] = g.real
         return g.imag
 
-    wc = bracketed_roots(im_g, grid[k[j]], grid[k[j] + 1], im0[pair, j], im1[pair, j],
+    wc = bracketed_roots(im_g, grid[k[j]], grid[k[j] + 1], im0, im1,
                          xtol=TWO_PI * 1e-3)
     todo = np.isnan(re)
     if todo.any():
