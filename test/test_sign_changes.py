@@ -23,12 +23,12 @@ def test_equals_testing_every_point_on_every_interval(falling, seed):
     nodes[:, rng.integers(0, 401, 20)] = 0.0        # b = 0 and a = 0 nodes
     a, b = nodes
     a0, a1, b0, b1 = a[:-1], a[1:], b[:-1], b[1:]
-    n = 300
+    n = 3000
     c = rng.normal(1.0, 0.5, n)
     c[:5] = [0.0, -0.3, 1e-12, -1e-9, 2.0]          # c <= 0 and tiny c
     k = rng.normal(0.5, 0.5, n)
     k[5:9] = 0.0
-    got = sign_changes(a0, a1, b0, b1, c, k, falling)
+    got = sign_changes(a0, a1, b0, b1, c, k, falling)  # 1.2e6 point-intervals: by kappa
     p, q, f0, f1 = _brute(a0, a1, b0, b1, c, k, falling)
     assert got.point.size == p.size > 0
     assert np.array_equal(got.point, p) and np.array_equal(got.interval, q)

@@ -15,6 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: points x intervals up to which testing every point on every interval is the faster way
+DENSE_LIMIT = 200_000
+
 
 @dataclass(frozen=True)
 class SignChanges:
@@ -45,16 +48,30 @@ def sign_changes(a0, a1, b0, b1, c, k, falling: bool) -> SignChanges:
         The same pairs as testing every point on every interval, in the same order.
     """
     c, k = np.asarray(c, dtype=float), np.asarray(k, dtype=float)
+    if c.size * a0.size <= DENSE_LIMIT:  # small batches: every point on every interval
+        return _dense(a0, a1, b0, b1, c, k, falling, np.arange(c.size))
     pos = np.flatnonzero(c > 0.0)
     cand_p, cand_q = _kappa_candidates(a0, a1, b0, b1, k[pos] / c[pos], falling)
-    rest = np.flatnonzero(~(c > 0.0))
-    p = np.concatenate([pos[cand_p], np.repeat(rest, a0.size)])
-    q = np.concatenate([cand_q, np.tile(np.arange(a0.size), rest.size)])
+    p, q = pos[cand_p], cand_q
     f0 = c[p] * a0[q] + k[p] * b0[q]
     f1 = c[p] * a1[q] + k[p] * b1[q]
     hit = (f0 > 0.0) & (f1 <= 0.0) if falling else (f0 < 0.0) & (f1 >= 0.0)
-    order = np.lexsort((q[hit], p[hit]))
-    return SignChanges(p[hit][order], q[hit][order], f0[hit][order], f1[hit][order])
+    rest = _dense(a0, a1, b0, b1, c, k, falling, np.flatnonzero(~(c > 0.0)))
+    p = np.concatenate([p[hit], rest.point])
+    q = np.concatenate([q[hit], rest.interval])
+    f0, f1 = np.concatenate([f0[hit], rest.f0]), np.concatenate([f1[hit], rest.f1])
+    order = np.lexsort((q, p))
+    return SignChanges(p[order], q[order], f0[order], f1[order])
+
+
+def _dense(a0, a1, b0, b1, c, k, falling: bool, points: np.ndarray) -> SignChanges:
+    """The sign changes of the given points, testing each on every interval."""
+    cp, kp = c[points, None], k[points, None]
+    f0 = cp * a0[None, :] + kp * b0[None, :]
+    f1 = cp * a1[None, :] + kp * b1[None, :]
+    hit = (f0 > 0.0) & (f1 <= 0.0) if falling else (f0 < 0.0) & (f1 >= 0.0)
+    i, q = np.nonzero(hit)
+    return SignChanges(points[i], q, f0[i, q], f1[i, q])
 
 
 def _kappa_candidates(a0, a1, b0, b1, kappa, falling: bool):
