@@ -160,7 +160,7 @@ def _coupled_crossings(predictor, st, c: np.ndarray, kB: np.ndarray, min_gain: f
     """(pair, w_c [rad/s], Re G, upward counts) with coupling: ``find_crossings`` on
     G = c A + kB B0 for every point, the grid restricted to the candidate intervals
     (without ``exact``, only the brackets near the threshold refined)."""
-    cp, grid = st.point, st.omega
+    grid = st.omega
     k = _grid_candidates(st.A.imag, st.B0.imag, c, kB)
     n = c.size
     if k.size == 0:
